@@ -22,7 +22,12 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 
 # Ipopt and MuJoCo ship pkg-config files / plain libraries in Debian 12.
+# Ipopt stays shared even under QUADPIPS_STATIC: Debian's libipopt.a and MUMPS archives need
+# their whole Fortran/MPI-stub closure (mumps_common, mpiseq, gfortran, metis) on the link line.
+set(_quadpips_suffixes ${CMAKE_FIND_LIBRARY_SUFFIXES})
+set(CMAKE_FIND_LIBRARY_SUFFIXES .so .a)  # .a: glibc 2.36 ships libdl as an empty archive only
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+set(CMAKE_FIND_LIBRARY_SUFFIXES ${_quadpips_suffixes})
 find_library(MUJOCO_LIBRARY NAMES mujoco REQUIRED)
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 if(NOT TARGET mujoco::mujoco)

@@ -86,4 +86,13 @@ if [ "$arch_extra" = "arm64" ]; then
     echo "$want_stamp" | $SUDO tee "$stamp" >/dev/null
     echo "install-deps.sh: arm64 sysroot done"
   fi
+  # --variant=extract runs no maintainer scripts, so Debian's alternatives never put libblas/liblapack
+  # in the linker's path (they live in blas/ and lapack/); Ipopt's link line asks for -lblas -llapack.
+  multiarch="$SYSROOT/usr/lib/aarch64-linux-gnu"
+  for lib in blas lapack; do
+    if [ -e "$multiarch/$lib/lib$lib.so.3" ] && [ ! -e "$multiarch/lib$lib.so" ]; then
+      $SUDO ln -sf "$lib/lib$lib.so.3" "$multiarch/lib$lib.so.3"
+      $SUDO ln -sf "lib$lib.so.3" "$multiarch/lib$lib.so"
+    fi
+  done
 fi

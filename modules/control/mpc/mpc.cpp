@@ -1,5 +1,7 @@
 #include "control/mpc/mpc.hpp"
 
+#include "control/mpc/wbc_reference.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -386,71 +388,36 @@ void CentroidalMpc::publish(const msg::BaseState& state) noexcept {
     for (int j = 0; j < kNu; ++j) solution_.u[uz(k)][uz(j)] = u(j);
     solution_.contact[uz(k)] = data[uz(k)].contact;
   }
+  const auto put = [](msg::Vec3f& to, const Eigen::Vector3d& v) { to = {v.x(), v.y(), v.z()}; };
+  for (std::size_t i = 0; i < msg::kLegs; ++i) {  // the contact plan the WBC switches by
+    msg::MpcLegPlan& leg = solution_.legs[i];
+    const SwingPlan& p = plan_[i];
+    leg.count = static_cast<std::uint32_t>(std::min(p.count, msg::kMaxMpcSwings));
+    for (std::size_t j = 0; j < leg.count; ++j) {
+      leg.swing[j].liftoff = p.phase[j].liftoff;
+      leg.swing[j].touchdown = p.phase[j].touchdown;
+      put(leg.swing[j].target, p.phase[j].target);
+      put(leg.swing[j].normal, p.phase[j].normal);
+    }
+    put(leg.stance, p.stance);
+    put(leg.stance_normal, p.stance_normal);
+  }
   solution_.valid = true;
 }
 
 void CentroidalMpc::wbc_reference(double t, WbcReference& out) const noexcept {
-  if (!warm_) return;
-  const SrbdModel& m = ocp_->model();
-  const double s = std::clamp((t - t_solution_) / cfg_.dt, 0.0, static_cast<double>(n_) - 1e-9);
-  const int k = std::min(static_cast<int>(std::floor(s)), n_ - 1);
-  const double a = s - k;
-  const StateVector x = (1.0 - a) * prev_x_[uz(k)] + a * prev_x_[uz(k + 1)];
-  const InputVector& u = prev_u_[uz(k)];
-  const Eigen::Matrix3d R = rotation_zyx(x.segment<3>(kIdxEuler));
-  out.base_position = x.segment<3>(kIdxPos);
-  out.base_orientation = Eigen::Quaterniond(R);
-  m.base_twist(x, out.base_linear_velocity, out.base_angular_velocity);
-  Eigen::Vector3d v0, w0, v1, w1;
-  m.base_twist(prev_x_[uz(k)], v0, w0);
-  m.base_twist(prev_x_[uz(k + 1)], v1, w1);
-  out.base_linear_acceleration = (v1 - v0) / cfg_.dt;
-  out.base_angular_acceleration = (w1 - w0) / cfg_.dt;
-  std::array<Eigen::Vector3d, kLegs> pf0, pf1, vf0, vf1;
-  if (cfg_.swing_from_solution) {
-    m.feet(prev_x_[uz(k)], u, pf0, &vf0);
-    m.feet(prev_x_[uz(k + 1)], prev_u_[uz(std::min(k + 1, n_ - 1))], pf1, &vf1);
-  }
-  int stance = 0;
-  for (std::size_t i = 0; i < msg::kLegs; ++i) {
+  if (!warm_ || !sample_wbc_reference(ocp_->model(), solution_, t, out) || cfg_.swing_from_solution) return;
+  for (std::size_t i = 0; i < msg::kLegs; ++i) {  // swing feet on the planned trajectories instead
+    if (out.contact[i]) continue;
     bool swing = false;
     int ph = -1;
-    const Eigen::Vector3d p = planned_foot(i, t, swing, ph);
-    out.contact[i] = !swing;
-    stance += swing ? 0 : 1;
-    if (swing && cfg_.swing_from_solution) {
-      out.foot_position[i] = (1.0 - a) * pf0[i] + a * pf1[i];
-      out.foot_velocity[i] = (1.0 - a) * vf0[i] + a * vf1[i];
-      out.foot_acceleration[i] = (vf1[i] - vf0[i]) / cfg_.dt;
-      out.surface_normal[i] = Eigen::Vector3d::UnitZ();
-    } else if (swing) {
-      const SwingPlan::Phase& phase = plan_[i].phase[uz(ph)];
-      const SwingSample smp = phase.trajectory.at(t - phase.liftoff);
-      out.foot_position[i] = smp.position;
-      out.foot_velocity[i] = smp.velocity;
-      out.foot_acceleration[i] = smp.acceleration;
-      out.surface_normal[i] = Eigen::Vector3d::UnitZ();
-    } else {
-      out.foot_position[i] = p;
-      out.foot_velocity[i].setZero();
-      out.foot_acceleration[i].setZero();
-      out.surface_normal[i] = ph >= 0 ? plan_[i].phase[uz(ph)].normal : plan_[i].stance_normal;
-    }
-  }
-  const auto& knot_contact = prev_contact_[uz(k)];
-  const double share = stance > 0 ? m.mass * std::fabs(m.gravity.z()) / stance : 0.0;
-  for (std::size_t i = 0; i < msg::kLegs; ++i) {
-    if (!out.contact[i]) {
-      out.contact_force[i].setZero();
-    } else if (knot_contact[i]) {
-      out.contact_force[i] = u.segment<3>(kIdxForce + 3 * static_cast<int>(i));
-    } else {
-      out.contact_force[i] = Eigen::Vector3d(0.0, 0.0, share);  // touched down between knots
-    }
-  }
-  for (std::size_t j = 0; j < msg::kJoints; ++j) {
-    out.joint_position[j] = x(kIdxJoints + static_cast<int>(j));
-    out.joint_velocity[j] = u(kIdxJointVel + static_cast<int>(j));
+    planned_foot(i, t, swing, ph);
+    if (!swing || ph < 0) continue;
+    const SwingPlan::Phase& phase = plan_[i].phase[uz(ph)];
+    const SwingSample smp = phase.trajectory.at(t - phase.liftoff);
+    out.foot_position[i] = smp.position;
+    out.foot_velocity[i] = smp.velocity;
+    out.foot_acceleration[i] = smp.acceleration;
   }
 }
 

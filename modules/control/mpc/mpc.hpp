@@ -9,14 +9,20 @@
 //   const msg::MpcSolution& s = mpc.step(state, gait);   // >= 50 Hz
 //   mpc.wbc_reference(t, ref);                    // 1 kHz: what the WBC tracks at time t
 //
-// References (twist mode): the base pose integrates the commanded twist from the measured pose,
-// at the nominal height over the planned footholds, pitched with them; the joints follow the
-// inverse kinematics of the planned feet (stance: the foothold; swing: the swing trajectory);
-// forces share the weight over the stance feet. Footholds are the blind heuristic of
-// blind_footholds.hpp; swing trajectories the terrain-aware quintics of control/swing.
+// References (twist mode): the base pose integrates the commanded twist from a commanded pose
+// (kept within max_lead of the measured one), at the nominal height over the planned footholds,
+// pitched with them; the joints follow the inverse kinematics of the planned feet (stance: the
+// foothold; swing: the swing trajectory); forces share the weight over the stance feet.
+// Footholds are the blind heuristic of blind_footholds.hpp; swing trajectories the terrain-aware
+// quintics of control/swing (their height is a constraint of the OCP, their xy only a reference:
+// the MPC may step elsewhere, inside the snapped region's half-spaces). Reference mode takes
+// x_ref, u_ref from a msg::ReferenceTrajectory; the contact schedule is always the GaitSchedule's
+// (give it the planner's ContactSequence). Times: state.t_sample and the gait on one clock.
 // Real-time: step() and wbc_reference() do not allocate (buffers sized at construction).
 #include <array>
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "common/msg/messages.hpp"
 #include "common/robot/robot_description.hpp"
@@ -38,7 +44,9 @@ struct MpcConfig {
   OcpWeights weights{};
   SqpSettings sqp{};
   SwingConfig swing{0.08, 0.05, 0.0, 0.5};  // apex 0.08 m (legged_control)
-  BlindFootholdConfig footholds{};
+  // Raibert footholds from the commanded twist alone (no capture term): the MPC corrects
+  // velocity errors itself through the footholds it picks.
+  BlindFootholdConfig footholds{0.0, 0.12, 0.04, 1.0};
   bool region_constraints = true;  // touchdown half-spaces of the snapped region in the OCP
   double touchdown_margin = 0.03;  // m, the half-spaces' margin inside the region
   bool pitch_with_terrain = true;  // pitch the base reference with the footholds
@@ -53,7 +61,7 @@ struct MpcConfig {
 
 // Per leg, the swing phases of the current plan.
 struct SwingPlan {
-  static constexpr std::size_t kMax = 6;
+  static constexpr std::size_t kMax = msg::kMaxMpcSwings;
   struct Phase {
     double liftoff = 0.0, touchdown = 0.0;  // s
     SwingTrajectory trajectory;             // foot centre, from lift-off
@@ -81,6 +89,7 @@ class CentroidalMpc {
   void set_regions(const msg::PlanarRegions* regions) noexcept { regions_ = regions; }
 
   // One MPC update from the state at state.t_sample with the gait schedule (same clock, s).
+  // The solution's x and u use the layout of ocp.hpp; knot k is at t_sample + k dt.
   const msg::MpcSolution& step(const msg::BaseState& state, const GaitSchedule& gait) noexcept;
   // The WBC's reference at time t (s) from the latest solution: base pose, twist and
   // acceleration from x*, contact forces and joint rates from u*, swing feet from the feet of

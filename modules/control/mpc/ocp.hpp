@@ -132,12 +132,16 @@ struct SrbdModel {
 // ------------------------------------------------------------------ problem data
 
 struct OcpWeights {
-  // Q diagonal: v_G, k/m, p, theta, joints (legged_control's magnitudes).
-  std::array<double, kNx> Q{15, 15, 30, 10, 30, 30, 1000, 1000, 1500, 100, 300, 300,
+  // Q diagonal: v_G, k/m, p, theta, joints. legged_control's magnitudes, except the horizontal
+  // CoM velocity (15 there): 1000 keeps the trot's sideways sway (the CoM falling off each
+  // diagonal) to a few cm/s; the MPC then picks footholds that catch it.
+  std::array<double, kNx> Q{1000, 1000, 30, 10, 30, 30, 1000, 1000, 1500, 100, 300, 300,
                             5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5};
   // R on the contact forces: force / f_nom^2 per component, f_nom = m g / 4 (one foot's share).
   double force = 1.0;
-  double foot_velocity = 200.0;      // R on the joint rates, through the nominal leg Jacobian (foot velocity space)
+  // R on the joint rates, through the nominal leg Jacobian (foot-velocity space, about the
+  // reference rates): small, so that the MPC may move its swing feet off the heuristic footholds.
+  double foot_velocity = 20.0;
   double terminal = 10.0;            // Qf = terminal x dt x Q (the weight of `terminal` knots)
   double friction = 0.3;             // mu (legged_control)
   // Friction-cone barrier: OCS2's ANYmal values (eps 25 N^2, delta 5 N for f_nom ~ 100 N), scaled

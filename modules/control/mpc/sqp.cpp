@@ -20,10 +20,6 @@ SqpSolver::SqpSolver(const CentroidalOcp& ocp, const SqpSettings& settings)
       knots_(uz(n_)),
       qr_(kNu, kMaxEq) {}
 
-double SqpSolver::merit_violation(const CentroidalOcp::Evaluation& e) const noexcept {
-  return e.dynamics_violation + e.equality_violation;
-}
-
 // u = u0 + Pu dx + Pz z satisfies g + C dx + D du = 0 for every dx, z (D of full row rank):
 // with D' = Q [R1; 0], du = Q1 y + Q2 z and R1' y = -(g + C dx).
 void SqpSolver::project(Knot& kn) noexcept {

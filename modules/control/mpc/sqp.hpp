@@ -79,7 +79,6 @@ class SqpSolver {
 
   bool iterate(const StateVector& x0) noexcept;
   void project(Knot& kn) noexcept;
-  double merit_violation(const CentroidalOcp::Evaluation& e) const noexcept;
   // Cost and violation (L2) of x + alpha dx, u + alpha du, into the trial buffers.
   void trial(const StateVector& x0, double alpha, double& cost, double& violation) noexcept;
 
