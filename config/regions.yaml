@@ -4,7 +4,7 @@
 superpixels:
   max_abs_y: 1.0               # m, kept: |y| in (0, max_abs_y]
   min_normal_up: 0.9           # kept: n . (0, -1, 0) >= this (the paper's text: 0.5; authors: 0.9)
-  accept_unknown_label: false  # the paper removes every label that is not steppable
+  accept_unknown_label: true   # keep unlabelled pixels: the stack runs no steppability task yet (the paper: false)
   default_ground: true         # never-observed pixels take the start floor (Sec. IV-D2)
   default_ground_depth: 0.337  # m below the camera at the first update (Go2 standing)
   default_ground_radius: 1.0   # m around the start; 0 = everywhere (the paper)

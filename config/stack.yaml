@@ -9,5 +9,10 @@ executive:
 perception: perception.yaml         # egocan settings (absent: no perception chain)
 regions: regions.yaml               # superpixels and convex regions
 planning: planning.yaml             # torso and foothold search
+walking:                            # the MPC walks the robot to the goal (absent: it stands)
+  gaits: gaits.yaml                 # gait file, relative to this file
+  gait: trot                        # its gait
+  speed: 0.5                        # m/s toward the goal
+  regions: true                     # MPC footholds snapped to the perceived planar regions
 seed: 1                           # trial seed: sensor noise, start jitter
 report_dir: out/run               # where the run's report (trial JSON, timing JSON) goes

@@ -9,7 +9,7 @@ namespace quadpips::cli {
 StackConfig load_stack_config(const std::string& path) {
   using config::Node;
   const Node root = Node::load_file(path);
-  root.expect_only({"robot", "world", "hal", "executive", "estimator", "seed", "report_dir", "faults", "go2", "can", "camera_rate_hz", "perception", "regions", "planning"});
+  root.expect_only({"robot", "world", "hal", "executive", "estimator", "seed", "report_dir", "faults", "go2", "can", "camera_rate_hz", "perception", "regions", "planning", "walking"});
   StackConfig c;
   c.file = path;
   c.robot_yaml = config::resolve_path(root, root.get_string("robot"));
@@ -39,6 +39,19 @@ StackConfig load_stack_config(const std::string& path) {
       *out = config::resolve_path(root, n->as_string());
       if (!std::filesystem::exists(*out)) n->fail("file '" + *out + "' does not exist");
     }
+  }
+  if (auto w = root.find("walking")) {
+    w->expect_only({"gaits", "gait", "speed", "regions"});
+    c.walking = true;
+    c.gaits_yaml = config::resolve_path(*w, w->get_string_or("gaits", "gaits.yaml"));
+    if (!std::filesystem::exists(c.gaits_yaml)) {
+      const std::string what = "gaits file '" + c.gaits_yaml + "' does not exist";
+      if (auto g = w->find("gaits")) g->fail(what);
+      w->fail(what + " (the default, next to this file)");
+    }
+    c.gait = w->get_string_or("gait", "trot");
+    c.walk_speed = w->get_double_or("speed", 0.5, 0.0, 1.5);
+    c.walk_on_regions = w->get_bool_or("regions", true);
   }
   c.go2 = root.find("go2");
   c.can = root.find("can");

@@ -23,6 +23,12 @@ struct StackConfig {
   std::string perception_yaml;  // egocan settings ("" = the perception chain is not run)
   std::string regions_yaml;     // superpixels + convex regions settings
   std::string planning_yaml;    // torso and foothold search settings
+  // walking: (absent: the robot stands) the MPC walks it to the goal with this gait.
+  bool walking = false;
+  std::string gaits_yaml;       // resolved path of the gaits file
+  std::string gait = "trot";    // its gait
+  double walk_speed = 0.5;      // m/s toward the goal
+  bool walk_on_regions = true;  // footholds snapped to the perceived planar regions
   std::string report_dir;    // where run writes its report ("" = none)
   std::vector<hal::Fault> faults;
   std::optional<config::Node> go2;  // the `go2:` section (hal: go2), read by hal/go2

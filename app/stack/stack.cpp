@@ -2,6 +2,8 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,8 +16,11 @@
 #include "common/robot/robot_description.hpp"
 #include "control/estimator/estimator.hpp"
 #include "common/math/se3.hpp"
+#include "control/gait/gait.hpp"
 #include "control/model/model.hpp"
 #include "control/monitor/monitor.hpp"
+#include "control/mpc/mpc.hpp"
+#include "control/mpc/wbc_reference.hpp"
 #include "control/wbc/wbc.hpp"
 #include "executive/task_table.hpp"
 // superpixels before egocan: egocan.hpp declares a namespace-scope kEmpty that the enum would shadow
@@ -58,6 +63,8 @@ struct Channels {
   LetChannel<msg::GoalCommand> goal;
   LetChannel<msg::TorsoPath> torso_path;
   LetChannel<msg::FootholdPlan> foothold_plan;
+  LetChannel<msg::MpcSolution> mpc_solution;
+  LetChannel<msg::ControlStatus> control_status;
 };
 
 struct HalReadTask final : Task {
@@ -80,6 +87,7 @@ struct EstimatorTask final : Task {
   msg::SensorSnapshot snap{};
   msg::GroundTruth gt{};
   msg::BaseState out{};
+  msg::ControlStatus status{};
   control::EstimatorInput in{};
   std::uint64_t last_seq = UINT64_MAX;
   EstimatorTask(Channels& c, const robot::RobotDescription& r, bool gt_mode, const control::EstimatorConfig& cfg)
@@ -108,7 +116,8 @@ struct EstimatorTask final : Task {
     in.imu = snap.imu;
     in.q = snap.q;
     in.dq = snap.dq;
-    in.contact.fill(true);  // standing; the gait schedule provides contacts once it lands
+    // Stance feet for the leg odometry: those of the reference the WBC tracked last tick.
+    in.contact = ch.control_status.read(c.read_same_group, status) != kNoLabel ? status.contact : msg::ControlStatus{}.contact;
     if (ground_truth_mode) {
       if (ch.ground_truth.read(c.read_same_group, gt) == kNoLabel) return;
       control::StateEstimator::from_ground_truth(gt, in, out);
@@ -149,16 +158,21 @@ struct MonitorTask final : Task {
 };
 
 // The `wbc` row: stand up in joint space (PD from the measured posture to the nominal one over
-// 1.5 s: from lying on hardware, a no-op in a simulation that starts standing), then hold the
-// stance with the hierarchical whole-body controller, base at the nominal height over where it
-// stood up, tracking the MPC once it lands.
+// 1.5 s: from lying on hardware, a no-op in a simulation that starts standing), then balance
+// with the hierarchical whole-body controller: holding the stance, base at the nominal height
+// over where it stood up, until the MPC publishes a solution, then tracking x*, u* (Sec. VII-B).
 struct WbcTask final : Task {
   Channels& ch;
   const robot::RobotDescription& robot;
   control::WholeBodyController wbc;
+  control::mpc::SrbdModel srbd;
+  control::WbcReference stance{};  // the stand-still reference
   control::WbcReference ref{};
   msg::BaseState state{};
+  msg::MpcSolution solution{};
+  msg::ControlStatus status{};
   msg::JointCommand cmd{};
+  std::uint64_t tracked = 0;  // ticks on the MPC's reference
   msg::Joints start{};
   model::ConfigVector q = model::ConfigVector::Zero();
   model::VelocityVector v = model::VelocityVector::Zero();
@@ -167,10 +181,10 @@ struct WbcTask final : Task {
   std::uint64_t failures = 0;
   static constexpr double kStandUpTime = 1.5;
   WbcTask(Channels& c, const robot::RobotDescription& r, const model::RigidBodyModel& m, const control::WbcConfig& cfg)
-      : ch(c), robot(r), wbc(m, cfg) {
-    for (std::size_t j = 0; j < msg::kJoints; ++j) ref.joint_position[j] = r.nominal_joints[j];
+      : ch(c), robot(r), wbc(m, cfg), srbd(control::mpc::SrbdModel::build(m, r)) {
+    for (std::size_t j = 0; j < msg::kJoints; ++j) stance.joint_position[j] = r.nominal_joints[j];
     const double weight = m.total_mass() * 9.81 / static_cast<double>(msg::kLegs);
-    for (auto& f : ref.contact_force) f = Eigen::Vector3d(0, 0, weight);
+    for (auto& f : stance.contact_force) f = Eigen::Vector3d(0, 0, weight);
   }
   void stand_up(const TaskContext& c) {
     const double s = std::min(1.0, to_seconds(c.t_release - t0) / kStandUpTime);
@@ -185,11 +199,11 @@ struct WbcTask final : Task {
     }
     if (s >= 1.0 && state.world_T_base.translation[2] > 0.8 * robot.nominal_base_height) {
       balancing = true;
-      ref.base_position = Eigen::Vector3d(state.world_T_base.translation[0], state.world_T_base.translation[1],
-                                          robot.nominal_base_height);
+      stance.base_position = Eigen::Vector3d(state.world_T_base.translation[0], state.world_T_base.translation[1],
+                                             robot.nominal_base_height);
       const auto& r = state.world_T_base.rotation;
       const double yaw = math::yaw_of(Eigen::Quaterniond(r[0], r[1], r[2], r[3]));
-      ref.base_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+      stance.base_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
     }
   }
   void step(const TaskContext& c) override {
@@ -203,13 +217,101 @@ struct WbcTask final : Task {
     if (!balancing) {
       stand_up(c);
     } else {
+      const bool mpc = ch.mpc_solution.read(c.read, solution) != kNoLabel &&
+                       control::mpc::sample_wbc_reference(srbd, solution, to_seconds(state.t_sample), ref);
+      if (!mpc) ref = stance;
+      tracked += mpc ? 1 : 0;
       control::state_to_model(state, q, v);
       const control::WbcOutput& out = wbc.step(q, v, ref);
       if (out.status == control::WbcStatus::kFailed) ++failures;
       wbc.command(ref, cmd);
+      // The drives' viscous damping and Coulomb friction (robot YAML), which the rigid-body model
+      // behind the WBC leaves out, compensated along the planned joint rates: without it swing
+      // feet lag their targets by centimetres.
+      for (std::size_t j = 0; j < msg::kJoints; ++j) {
+        const double dq = ref.joint_velocity[j];
+        cmd.tau_ff[j] += robot.joint_damping * dq + robot.joint_friction * std::tanh(dq / 0.05);
+      }
     }
     cmd.t_sample = state.t_sample;
     ch.joint_command.write(cmd, c.publish_now);
+    status.t_sample = state.t_sample;
+    status.balancing = balancing;
+    status.contact = balancing ? ref.contact : msg::ControlStatus{}.contact;
+    status.wbc_failures = failures;
+    ch.control_status.write(status, c.publish_now);
+  }
+};
+
+// The `mpc` row: the centroidal NMPC (one SQP iteration per update) walking the robot to the
+// mission's goal once the WBC balances: the operator's twist heads along the line from where
+// walking began to the goal (lateral offset and heading corrected), zero inside the goal radius;
+// footholds snapped to the perceived planar regions where configured.
+struct MpcTask final : Task {
+  Channels& ch;
+  control::mpc::CentroidalMpc mpc;
+  control::Gait gait_spec;
+  control::GaitSchedule gait;
+  double speed;
+  bool on_regions;
+  msg::BaseState state{};
+  msg::ControlStatus status{};
+  msg::GoalCommand goal{};
+  msg::PlanarRegions regions{};
+  bool started = false;
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+  double heading = 0.0;
+  double walk_start = 0.0;  // s, state clock
+  std::uint64_t updates = 0;
+  double cost = 0.0, violation = 0.0;  // of the last update
+  msg::TwistCommand twist{};
+  MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::Gait& g,
+          double v, bool use_regions)
+      : ch(c), mpc(m, r, control::mpc::MpcConfig{}), gait_spec(g), gait(g, 0.0), speed(v), on_regions(use_regions) {}
+
+  static double yaw_of(const msg::BaseState& s) {
+    const auto& r = s.world_T_base.rotation;
+    return math::yaw_of(Eigen::Quaterniond(r[0], r[1], r[2], r[3]));
+  }
+  void operator_twist(double t) {
+    const Eigen::Vector2d p(state.world_T_base.translation[0], state.world_T_base.translation[1]);
+    const Eigen::Vector2d to_goal = Eigen::Vector2d(goal.x, goal.y) - p;
+    twist = msg::TwistCommand{};
+    twist.t_sample = state.t_sample;
+    if (!goal.active || to_goal.norm() < 0.5 * goal.radius) return;
+    const double yaw = yaw_of(state);
+    const Eigen::Vector2d dir(std::cos(heading), std::sin(heading));
+    const Eigen::Vector2d off = p - origin;
+    const double lateral = dir.x() * off.y() - dir.y() * off.x();  // left of the line: positive
+    // Ramped in over the first second, and out over the last 0.3 m.
+    const double ramp = std::min({1.0, t - walk_start, to_goal.norm() / 0.3});
+    twist.vx = std::max(0.0, ramp) * speed;
+    twist.vy = std::clamp(-1.0 * lateral, -0.15, 0.15) * std::cos(yaw - heading);
+    twist.yaw_rate = std::clamp(-1.5 * math::wrap_angle(yaw - heading), -0.5, 0.5);
+  }
+  void step(const TaskContext& c) override {
+    if (ch.base_state.read(c.read, state) == kNoLabel || !state.valid ||
+        ch.control_status.read(c.read, status) == kNoLabel || !status.balancing) {
+      return;
+    }
+    const double t = to_seconds(state.t_sample);
+    if (!started) {  // the gait and the walking line begin where the WBC took over
+      started = true;
+      ch.goal.read(c.read, goal);
+      origin = Eigen::Vector2d(state.world_T_base.translation[0], state.world_T_base.translation[1]);
+      heading = std::atan2(goal.y - origin.y(), goal.x - origin.x());
+      gait.set_gait(gait_spec, t);
+      walk_start = t;
+    }
+    ch.goal.read(c.read, goal);
+    if (on_regions && ch.planar_regions.read(c.read, regions) != kNoLabel) mpc.set_regions(&regions);
+    operator_twist(t);
+    mpc.set_command(twist);
+    const msg::MpcSolution& sol = mpc.step(state, gait);
+    ++updates;
+    cost = mpc.report().cost;
+    violation = mpc.report().violation;
+    ch.mpc_solution.write(sol, c.publish);
   }
 };
 
@@ -425,6 +527,7 @@ struct Stack::Impl {
   std::unique_ptr<MonitorTask> monitor;
   std::unique_ptr<model::RigidBodyModel> model;
   std::unique_ptr<WbcTask> wbc;
+  std::unique_ptr<MpcTask> mpc;
   std::unique_ptr<HalWriteTask> hal_write;
   std::unique_ptr<CameraReadTask> camera;
   std::unique_ptr<EgocanTasks> egocan;
@@ -477,6 +580,11 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
   control::WbcConfig wc;
   for (std::size_t j = 0; j < msg::kJoints; ++j) wc.torque_limit[j] = s.robot.limits[j].tau_max;
   s.wbc = std::make_unique<WbcTask>(*s.ch, s.robot, *s.model, wc);
+  if (cfg.walking) {
+    s.mpc = std::make_unique<MpcTask>(*s.ch, *s.model, s.robot, control::load_gait(cfg.gaits_yaml, cfg.gait),
+                                      cfg.walk_speed, cfg.walk_on_regions);
+    s.ex.bind("mpc", s.mpc.get());
+  }
   s.hal_write = std::make_unique<HalWriteTask>(io, *s.ch);
   s.camera = std::make_unique<CameraReadTask>(io, *s.ch, *s.depth_pool);
   s.ex.bind("hal_read", s.hal_read.get());
@@ -574,7 +682,13 @@ StackReport Stack::report() const {
   o << "camera task: frames published " << s.camera->seq << ", pool exhausted " << s.camera->dropped << "\n";
   const auto& mon = s.monitor->monitor;
   if (s.faults) o << "fault injection: " << s.faults->injected() << " corrupted or withheld readings\n";
-  o << "wbc: failed solves " << s.wbc->failures << (s.wbc->balancing ? "" : " (still standing up)") << "\n";
+  o << "wbc: failed solves " << s.wbc->failures << (s.wbc->balancing ? "" : " (still standing up)") << ", ticks on the MPC's reference "
+    << s.wbc->tracked << "\n";
+  if (s.mpc) {
+    r.mpc_updates = s.mpc->updates;
+    o << "mpc: updates " << s.mpc->updates << ", last cost " << s.mpc->cost << ", last violation " << s.mpc->violation
+      << ", last command vx " << s.mpc->twist.vx << " m/s\n";
+  }
   o << "monitor: triggers " << mon.triggers() << ", commands overridden " << s.hal_write->overridden << "\n";
   std::array<control::MonitorEvent, control::SafetyMonitor::kLogCapacity> ev{};
   const std::size_t n = mon.events(ev);

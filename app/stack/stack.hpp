@@ -8,8 +8,10 @@
 //   camera_read (200 Hz polling): depth frames into a preallocated frame pool
 //   egocan_propagate + egocan_insert (5 ms group) -> regions (20 Hz) -> torso_search (50 Hz)
 //     -> foothold_search (20 Hz), where the stack YAML names their settings
+//   mpc (50 Hz), where the stack YAML has a `walking:` section: the centroidal NMPC walks the
+//     robot to the goal; the `wbc` row tracks its solution
 // The `wbc` row stands the robot up in joint space, then balances it with the hierarchical
-// whole-body controller (tracking the MPC once that lands).
+// whole-body controller, tracking the MPC's x*, u* once it publishes.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -37,6 +39,7 @@ struct StackReport {
   std::uint32_t regions = 0;              // planar regions in the last update
   std::uint64_t foothold_plans = 0;
   std::uint32_t last_plan_stances = 0;
+  std::uint64_t mpc_updates = 0;
 };
 
 class Stack {

@@ -230,17 +230,56 @@ struct ReferenceTrajectory {
   bool valid = false;
 };
 
+// Why the reference task asks the foothold planner for a new plan (paper Sec. VI-A's monitor).
+enum class ReplanCause : std::uint8_t {
+  kNone = 0,
+  kReferenceCompleted,  // the reference's last knot is (about to be) reached
+  kTipping,             // base tilt beyond its limit, or off the reference's by too much
+  kSwingToFailed,       // a transition's swing TO failed (see transition, ipopt_status)
+};
+struct ReplanRequest {
+  TimeNs t_sample = 0;  // the state (or plan) it was raised from
+  ReplanCause cause = ReplanCause::kNone;
+  std::uint32_t transition = 0;  // kSwingToFailed: stance index i of the failed i -> i + 1
+  std::int32_t ipopt_status = 0;  // kSwingToFailed: Ipopt's ApplicationReturnStatus
+};
+
 // ---------------------------------------------------------------- control
 
 inline constexpr std::size_t kMaxMpcKnots = 80;
+inline constexpr std::size_t kMaxMpcSwings = 6;  // swing phases per leg within one horizon
+// One leg's contact plan over the MPC horizon: the swing phases (s, on the state clock) with
+// their touchdown footholds, and the foot's stance before the first. The whole-body controller
+// takes its contact switches from these times, not from the knots (15 ms apart).
+struct MpcLegPlan {
+  struct Swing {
+    double liftoff = 0, touchdown = 0;  // s
+    Vec3f target{};                     // touchdown foot centre, world
+    Vec3f normal{0, 0, 1};              // surface normal at the touchdown
+  };
+  std::uint32_t count = 0;
+  std::array<Swing, kMaxMpcSwings> swing{};
+  Vec3f stance{};             // foot centre where the leg stands (or lifted off from)
+  Vec3f stance_normal{0, 0, 1};
+};
 struct MpcSolution {
   TimeNs t_sample = 0;  // state it was solved from
-  std::uint32_t count = 0;
+  std::uint32_t count = 0;  // knots: x[0..count), u[0..count-1)
   double dt = 0.015;
   std::array<std::array<double, kStateDim>, kMaxMpcKnots> x{};
   std::array<std::array<double, kInputDim>, kMaxMpcKnots> u{};
   std::array<std::array<bool, kLegs>, kMaxMpcKnots> contact{};
+  std::array<MpcLegPlan, kLegs> legs{};
   bool valid = false;
+};
+
+// What the 1 kHz controller is doing: standing up (joint space) or balancing (whole-body), and
+// the contacts of the reference it tracks (the estimator's leg odometry takes its stance feet).
+struct ControlStatus {
+  TimeNs t_sample = 0;
+  bool balancing = false;
+  std::array<bool, kLegs> contact{true, true, true, true};
+  std::uint64_t wbc_failures = 0;
 };
 
 enum class MonitorCause : std::uint8_t {
@@ -272,5 +311,6 @@ static_assert(std::is_trivially_copyable_v<PlanarRegions>);
 static_assert(std::is_trivially_copyable_v<FootholdPlan>);
 static_assert(std::is_trivially_copyable_v<ReferenceTrajectory>);
 static_assert(std::is_trivially_copyable_v<MpcSolution>);
+static_assert(std::is_trivially_copyable_v<ReplanRequest>);
 
 }  // namespace quadpips::msg

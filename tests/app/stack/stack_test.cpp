@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "common/robot/robot_description.hpp"
@@ -88,8 +89,48 @@ TEST(StackPerception, EgocanRegionsAndPlannersRunInTheLoop) {
   EXPECT_EQ(r.monitor_triggers, 0u) << r.summary;
 }
 
+void walk(cli::StackConfig& c, bool on_regions) {
+  c.walking = true;
+  c.gaits_yaml = src("config/gaits.yaml");
+  c.gait = "trot";
+  c.walk_speed = 0.5;
+  c.walk_on_regions = on_regions;
+}
+
+// The mission of the flat world: its goal 3 m ahead. The MPC (50 Hz) walks the robot there
+// under the WBC (1 kHz), one SQP iteration per update; the trial judge decides.
+TEST_P(StackOnRobot, WalksToTheGoalOfTheFlatWorld) {
+  cli::StackConfig c = config(GetParam(), 0.0);  // until the trial is decided
+  walk(c, false);
+  Stack s(c);
+  s.run();
+  const StackReport r = s.report();
+  EXPECT_EQ(r.outcome, "success") << r.summary;
+  EXPECT_EQ(r.monitor_triggers, 0u) << r.summary;
+  EXPECT_GT(r.mpc_updates, 100u) << r.summary;
+  std::printf("%s", r.summary.c_str());
+}
+
+// The main job's configuration: perception in the loop and the MPC's footholds snapped to the
+// perceived planar regions.
+TEST(StackWalking, WalksToTheGoalWithFootholdsOnPerceivedRegions) {
+  cli::StackConfig c = config("go2", 0.0);
+  c.perception_yaml = src("config/perception.yaml");
+  c.regions_yaml = src("config/regions.yaml");
+  c.planning_yaml = src("config/planning.yaml");
+  walk(c, true);
+  Stack s(c);
+  s.run();
+  const StackReport r = s.report();
+  EXPECT_EQ(r.outcome, "success") << r.summary;
+  EXPECT_EQ(r.monitor_triggers, 0u) << r.summary;
+  EXPECT_GT(r.regions, 20u) << r.summary;
+  std::printf("%s", r.summary.c_str());
+}
+
 TEST(StackDeterminism, SameInputsGiveBitIdenticalTrials) {
   cli::StackConfig c = config("go2", 1.5);
+  walk(c, false);  // the MPC in the loop too
   Stack a(c), b(c);
   a.run();
   b.run();
