@@ -2,3 +2,4 @@
 quadpips_add_room(driver)
 quadpips_add_room(go2)
 quadpips_add_room(can)
+quadpips_add_room(log)
