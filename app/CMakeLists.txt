@@ -14,7 +14,7 @@ target_link_libraries(quadpips_stack PUBLIC quadpips_executive quadpips_hal quad
   quadpips_perception_egocan quadpips_perception_superpixels quadpips_perception_regions
   quadpips_planning_torso_search quadpips_planning_foothold_search)
 # Backends that have landed are linked in; the stack config picks one (`hal:`).
-foreach(backend sim go2 can)
+foreach(backend sim go2 can log)
   if(TARGET quadpips_hal_${backend})
     string(TOUPPER ${backend} B)
     target_link_libraries(quadpips_stack PUBLIC quadpips_hal_${backend})
@@ -29,6 +29,10 @@ quadpips_target_defaults(quadpips_cli)
 target_include_directories(quadpips_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadpips_cli PUBLIC quadpips_stack quadpips_executive quadpips_hal quadpips_common CLI11::CLI11 ${QUADPIPS_YAML}
   benchmark::benchmark quadpips_hal_sim quadpips_sim_stub ${OpenCV_LIBS})
+if(TARGET quadpips_hal_log)
+  target_link_libraries(quadpips_cli PUBLIC quadpips_hal_log)
+  target_compile_definitions(quadpips_cli PRIVATE QUADPIPS_HAVE_LOG=1)
+endif()
 target_compile_definitions(quadpips_cli PRIVATE QUADPIPS_VERSION="${PROJECT_VERSION}"
   QUADPIPS_SYSTEM_PROCESSOR="${CMAKE_SYSTEM_PROCESSOR}" QUADPIPS_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 

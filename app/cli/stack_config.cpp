@@ -9,7 +9,7 @@ namespace quadpips::cli {
 StackConfig load_stack_config(const std::string& path) {
   using config::Node;
   const Node root = Node::load_file(path);
-  root.expect_only({"robot", "world", "hal", "executive", "estimator", "seed", "report_dir", "faults", "go2", "can", "camera_rate_hz", "perception", "regions", "planning", "walking"});
+  root.expect_only({"robot", "world", "hal", "executive", "estimator", "seed", "report_dir", "faults", "go2", "can", "camera_rate_hz", "perception", "regions", "planning", "walking", "record"});
   StackConfig c;
   c.file = path;
   c.robot_yaml = config::resolve_path(root, root.get_string("robot"));
@@ -59,6 +59,10 @@ StackConfig load_stack_config(const std::string& path) {
   if (c.hal == "can" && !c.can) root.at("can").fail("missing required key (hal: can needs its section, hal/can/README.md)");
   c.seed = static_cast<std::uint64_t>(root.get_int_or("seed", 1, 0, INT64_MAX));
   c.report_dir = root.get_string_or("report_dir", "");
+  c.record_path = root.get_string_or("record", "");
+  if (c.hal == "replay") {
+    root.at("hal").fail("replay is not configured here: run `quadpips replay LOG` (it takes the recorded run's config)");
+  }
   if (auto faults = root.find("faults")) {
     if (faults->size() > hal::FaultInjectionHal::kMaxFaults) {
       faults->fail("at most " + std::to_string(hal::FaultInjectionHal::kMaxFaults) + " faults");

@@ -30,6 +30,8 @@ struct StackConfig {
   double walk_speed = 0.5;      // m/s toward the goal
   bool walk_on_regions = true;  // footholds snapped to the perceived planar regions
   std::string report_dir;    // where run writes its report ("" = none)
+  std::string record_path;   // record: the HAL traffic into this .qlog ("" = no recording)
+  std::string replay_log;    // hal: replay, the log it serves (set by `quadpips replay`)
   std::vector<hal::Fault> faults;
   std::optional<config::Node> go2;  // the `go2:` section (hal: go2), read by hal/go2
   std::optional<config::Node> can;  // the `can:` section (hal: can), read by hal/can  // injected at the HAL boundary (drills in sim or replay)

@@ -32,6 +32,11 @@
 #include "hal/fault/fault_hal.hpp"
 #ifdef QUADPIPS_HAVE_SIM
 #include "hal/sim/sim_hal.hpp"
+#include "sim_stub/world.hpp"
+#endif
+#ifdef QUADPIPS_HAVE_LOG
+#include "hal/log/recording_hal.hpp"
+#include "hal/log/replay_hal.hpp"
 #endif
 #ifdef QUADPIPS_HAVE_GO2
 #include "hal/go2/go2_hal.hpp"
@@ -516,6 +521,11 @@ struct Stack::Impl {
   robot::RobotDescription robot;
   std::unique_ptr<hal::Hal> hal;
   std::unique_ptr<hal::FaultInjectionHal> faults;  // wraps `hal` when faults are configured
+#ifdef QUADPIPS_HAVE_LOG
+  std::unique_ptr<hal::RecordingHal> recorder;  // wraps the outermost HAL (destroyed first)
+  hal::RecordingStats recorded{};
+  hal::ReplayHal* replay = nullptr;
+#endif
 #ifdef QUADPIPS_HAVE_SIM
   hal::SimHal* sim = nullptr;
 #endif
@@ -559,14 +569,46 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
 #ifdef QUADPIPS_HAVE_CAN
   if (cfg.hal == "can") s.hal = hal::make_can_hal(*cfg.can);
 #endif
+#ifdef QUADPIPS_HAVE_LOG
+  if (cfg.hal == "replay") {
+    auto replay = hal::make_replay_hal(cfg.replay_log);
+    if (cfg.estimator == "ground_truth" && replay->recorded(hal::log::Stream::kGroundTruth) == 0) {
+      throw std::runtime_error("the log " + cfg.replay_log +
+                               " has no ground truth (recorded on hardware): replay it with estimator: kalman");
+    }
+    s.replay = replay.get();
+    s.hal = std::move(replay);
+  }
+#endif
   if (!s.hal) {
-    throw std::runtime_error("HAL backend '" + cfg.hal + "' is not built into this binary yet (its issue has not landed)");
+    throw std::runtime_error("HAL backend '" + cfg.hal + "' is not built into this binary");
   }
   if (!cfg.faults.empty()) {
     s.faults = std::make_unique<hal::FaultInjectionHal>(*s.hal);
     for (const auto& f : cfg.faults) s.faults->add(f);
   }
-  hal::Hal& io = s.faults ? static_cast<hal::Hal&>(*s.faults) : *s.hal;
+  hal::Hal* outer = s.faults ? static_cast<hal::Hal*>(s.faults.get()) : s.hal.get();
+  if (!cfg.record_path.empty()) {
+#ifdef QUADPIPS_HAVE_LOG
+    // Recorded at the outermost boundary: exactly what the control code saw, faults included.
+    hal::RecordingOptions ro;
+    ro.mode = cfg.mode == "real_time" ? hal::RecordingOptions::Mode::kThreaded : hal::RecordingOptions::Mode::kSynchronous;
+    ro.meta.robot = s.robot.name;
+    ro.meta.seed = cfg.seed;
+    if (!cfg.file.empty()) {
+      ro.meta.config_path = std::filesystem::absolute(cfg.file).string();
+      std::ifstream f(cfg.file);
+      std::stringstream text;
+      text << f.rdbuf();
+      ro.meta.config_text = text.str();
+    }
+    s.recorder = std::make_unique<hal::RecordingHal>(*outer, cfg.record_path, ro);
+    outer = s.recorder.get();
+#else
+    throw std::runtime_error("record: the log backend (hal/log) is not built into this binary");
+#endif
+  }
+  hal::Hal& io = *outer;
   control::EstimatorConfig ec;
   ec.ground_height = s.robot.foot_radius;  // foot centres stand one radius above the floor
   s.hal_read = std::make_unique<HalReadTask>(io, *s.ch);
@@ -623,8 +665,9 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     s.ex.bind("foothold_search", s.footholds.get());
   }
 #ifdef QUADPIPS_HAVE_SIM
-  if (s.sim != nullptr) {  // the mission: the world's goal
-    const auto& g = s.sim->simulator().world().goal;
+  // The mission: the world's goal (a replay of a simulated run reads it from the same world).
+  if (s.sim != nullptr || (cfg.hal == "replay" && !cfg.world_yaml.empty())) {
+    const auto g = s.sim != nullptr ? s.sim->simulator().world().goal : sim::load_world(cfg.world_yaml).goal;
     msg::GoalCommand goal;
     goal.x = g.x;
     goal.y = g.y;
@@ -656,6 +699,9 @@ void Stack::run() {
   const auto ticks = static_cast<std::int64_t>(duration * 1000.0 + 0.5);
   s.ex.run(s.cfg.mode == "real_time" ? exec::Mode::kRealTime : exec::Mode::kDeterministic, ticks);
   s.ran = true;
+#ifdef QUADPIPS_HAVE_LOG
+  if (s.recorder) s.recorded = s.recorder->stop();
+#endif
 }
 
 StackReport Stack::report() const {
@@ -709,6 +755,28 @@ StackReport Stack::report() const {
     o << "footholds: " << s.footholds->plans << " plans, the last with " << s.footholds->last_count
       << " stances (status " << static_cast<int>(s.footholds->last_status) << ")\n";
   }
+#ifdef QUADPIPS_HAVE_LOG
+  if (s.recorder) {
+    r.recorded_drops = s.recorded.total_dropped();
+    o << "recording: " << s.recorder->path() << ", " << s.recorded.bytes << " bytes, dropped " << r.recorded_drops
+      << ", write errors " << s.recorded.write_errors << "\n";
+  }
+  if (s.replay != nullptr) {
+    const hal::ReplayReport rr = s.replay->report();
+    r.replay_identical = rr.identical();
+    r.replay_summary = rr.summary();
+    o << "replay: ";
+    if (rr.identical()) {
+      o << "identical (" << rr.commands_written << " commands)\n";
+    } else if (rr.have_first) {
+      o << "diverged at t=" << to_seconds(rr.first.time) << " s, " << rr.first.field << " joint " << rr.first.joint
+        << " (recorded " << rr.first.recorded << ", replayed " << rr.first.replayed << "), " << rr.mismatches
+        << " mismatches\n";
+    } else {
+      o << "no commands compared\n";
+    }
+  }
+#endif
   if (!r.outcome.empty()) o << "trial: " << r.outcome << "\n";
   r.summary = o.str();
   return r;

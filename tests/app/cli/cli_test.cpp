@@ -106,10 +106,42 @@ TEST(Cli, EgocanViewWritesTheImages) {
   EXPECT_NE(bad.out.find("atlantis.yaml: no such file"), std::string::npos) << bad.out;
 }
 
-TEST(Cli, UnlandedSubcommandSaysSoAndExits2) {
-  const Result r = run("replay some.log");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("has not landed"), std::string::npos) << r.out;
+// Record a short walk (`record:` in the stack YAML), replay it: every command bit-identical.
+// A changed controller (another walking speed) diverges, with exit status 3 and the first
+// difference; a missing or corrupt log is named, exit status 1.
+TEST(Cli, ReplayOfARecordedWalkIsBitIdentical) {
+  const auto dir = std::filesystem::temp_directory_path() / "quadpips_cli_replay";
+  std::filesystem::create_directories(dir);
+  const std::string cfg = source_dir() + "/config";
+  const auto yaml = [&](double speed) {
+    return "robot: " + cfg + "/robots/go2.yaml\nworld: " + cfg + "/worlds/go2/flat.yaml\nhal: sim\n" +
+           "executive: {mode: deterministic, duration: 1.0}\nseed: 4\n" +
+           "walking: {gaits: " + cfg + "/gaits.yaml, gait: trot, speed: " + std::to_string(speed) + "}\n" +
+           "record: " + (dir / "walk.qlog").string() + "\n";
+  };
+  std::ofstream(dir / "walk.yaml") << yaml(0.5);
+  Result r = run("run --config " + (dir / "walk.yaml").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("recording: " + (dir / "walk.qlog").string()), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("dropped 0"), std::string::npos) << r.out;
+
+  r = run("replay " + (dir / "walk.qlog").string() + " --report-dir " + (dir / "replay").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("replay: identical (1000 commands)"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "replay" / "replay.txt"));
+
+  std::ofstream(dir / "slower.yaml") << yaml(0.3);
+  r = run("replay " + (dir / "walk.qlog").string() + " --config " + (dir / "slower.yaml").string());
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("replay: diverged at t="), std::string::npos) << r.out;
+
+  r = run("replay " + (dir / "nowhere.qlog").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("nowhere.qlog"), std::string::npos) << r.out;
+  std::ofstream(dir / "garbage.qlog") << "this is not a log file at all, not even close to one";
+  r = run("replay " + (dir / "garbage.qlog").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("byte offset 0"), std::string::npos) << r.out;
 }
 
 }  // namespace
