@@ -7,7 +7,7 @@ superpixels:
   accept_unknown_label: true   # keep unlabelled pixels: the stack runs no steppability task yet (the paper: false)
   default_ground: true         # never-observed pixels take the start floor (Sec. IV-D2)
   default_ground_depth: 0.337  # m below the camera at the first update (Go2 standing)
-  default_ground_radius: 1.0   # m around the start; 0 = everywhere (the paper)
+  default_ground_radius: 0.3   # m around the start (its own stance; 1 m made regions over pits); 0 = everywhere (the paper)
   k_des: 175                   # desired superpixels (150 in the authors' simulation, 125 hardware)
   n_iter: 5                    # SLIC rounds
   w_n: 25                      # weight of d_n (normal deviation)
@@ -25,7 +25,7 @@ superpixels:
   ransac_confidence: 0.99      # adaptive stop; 0 = always ransac_iterations
   seed: 1                      # RANSAC random stream
   region_inlier: 0.02          # m, a pixel stays in its segment within this of the plane
-  region_normal_deg: 8         # deg, ... and within this of the normal
+  region_normal_deg: 20        # deg, ... and within this of the normal (8 kept 42 % of the flat floor)
   min_support: 12              # px, smallest segment
   warm_start: true             # seed from the previous update's clusters moved by T_move
   warm_n_iter: 2               # SLIC rounds of a warm-started update

@@ -82,6 +82,7 @@ struct LeggedEgocan::Impl {
   std::vector<std::uint8_t> observed[2];
   std::vector<std::uint32_t> stamp;
   std::vector<std::uint32_t> source;  // insert: the depth pixel (v << 16 | u) that won a pixel
+  std::vector<float> prior_key;       // insert: a won pixel's key before this frame (kEmpty: none)
   std::vector<EgocanPixel> losers;
   std::vector<float> cyl_cos, cyl_sin, cyl_t, cap_a;  // pixel-centre tables
   std::vector<float> cam_x, cam_y;                     // (u - cx) / fx, (v - cy) / fy
@@ -131,6 +132,7 @@ struct LeggedEgocan::Impl {
     }
     stamp.assign(n_all, 0);
     source.assign(n_all, 0);
+    prior_key.assign(n_all, kEmpty);
     losers.assign(n_all / 2, EgocanPixel{});
     cyl_cos.resize(static_cast<std::size_t>(wc));
     cyl_sin.resize(static_cast<std::size_t>(wc));
@@ -512,6 +514,7 @@ void LeggedEgocan::insert(const msg::DepthImage& depth, const NormalImage* norma
   EgocanPixel* P = m.px[m.cur].data();
   std::uint32_t* S = m.stamp.data();
   std::uint32_t* SRC = m.source.data();
+  float* PK = m.prior_key.data();
   // p_E = R (x' z, y' z, z) + t = z (x' R_0 + y' R_1 + R_2) + t: a per-row ray base plus x' R_0.
   const float c00 = R.m[0], c01 = R.m[3], c02 = R.m[6];
   const float t0 = tr.v[0], t1 = tr.v[1], t2 = tr.v[2];
@@ -602,6 +605,7 @@ void LeggedEgocan::insert(const msg::DepthImage& depth, const NormalImage* norma
       if (S[j] == id || !newest) {
         if (!(key < K[j])) return;
       }
+      if (S[j] != id) PK[j] = K[j];  // what the pixel held before this frame
       S[j] = id;
       K[j] = key;
       SRC[j] = vtag | static_cast<std::uint32_t>(u);
@@ -644,7 +648,14 @@ void LeggedEgocan::insert(const msg::DepthImage& depth, const NormalImage* norma
         const std::size_t dv = SRC[j] >> 16, du = SRC[j] & 0xffffu;
         const std::size_t i = dv * Ws + du;
         EgocanPixel& q = P[j];
-        q.n = normals ? R * normals->n[i] : unknown_n;
+        // A fresher point without a normal (its window met an invalid pixel, a discontinuity or
+        // the image border: the floor's last look is the image's bottom rows) keeps the normal
+        // the pixel already had for the same surface, rather than erasing it.
+        const std::array<float, 3> n_new = normals ? R * normals->n[i] : unknown_n;
+        const float pk = PK[j];
+        const bool keep_n = !(n_new[0] == n_new[0]) && pk < kEmpty && q.n[0] == q.n[0] &&
+                            std::fabs(pk - K[j]) <= m.cfg.same_surface * K[j];
+        if (!keep_n) q.n = n_new;
         q.label = use_labels ? labels->label[m.lab_v[dv] * lw + m.lab_u[du]]
                              : static_cast<std::uint8_t>(msg::Steppability::kUnknown);
         if (centre) {

@@ -287,7 +287,7 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
         if (!sp.project(pq, fu, fv)) continue;
         const std::size_t i = static_cast<std::size_t>(static_cast<int>(fv)) * static_cast<std::size_t>(W) +
                               static_cast<std::size_t>(static_cast<int>(fu));
-        if (state[i] == FloorPixel::kEmpty) continue;
+        if (state[i] == FloorPixel::kNoPoint) continue;
         const double dist = nE.dot(sp.point(i).cast<double>() - pE);
         if (std::fabs(dist) <= tol) ++supported;
       }

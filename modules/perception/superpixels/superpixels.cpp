@@ -269,7 +269,7 @@ void Superpixels::health_check(const msg::EgocanFloorImage& floor) {
                             static_cast<std::size_t>(u);
       const float rx = (static_cast<float>(u) + 0.5f - half) * inv_f;
       const std::uint8_t flags = floor.flags[i];
-      FloorPixel s = FloorPixel::kEmpty;
+      FloorPixel s = FloorPixel::kNoPoint;
       if ((flags & msg::floor_flags::kValid) != 0) {
         const float ay = floor.abs_y[i];
         const auto& nn = floor.normal[i];
@@ -307,11 +307,11 @@ void Superpixels::health_check(const msg::EgocanFloorImage& floor) {
         }
       }
       state_[i] = s;
-      if (s != FloorPixel::kEmpty) {
+      if (s != FloorPixel::kNoPoint) {
         row_lo_[static_cast<std::size_t>(v)] = static_cast<std::int16_t>(std::min<int>(row_lo_[static_cast<std::size_t>(v)], u));
         row_hi_[static_cast<std::size_t>(v)] = static_cast<std::int16_t>(u);
       }
-      if (s == FloorPixel::kEmpty) {
+      if (s == FloorPixel::kNoPoint) {
         // NaN coordinates: every distance to an empty pixel is NaN, never below the best, so
         // the assignment loop needs no mask (and vectorises).
         constexpr float nan = std::numeric_limits<float>::quiet_NaN();
@@ -336,7 +336,7 @@ bool Superpixels::refine_seed(float cu, float cv, SuperpixelCluster& c) const {
   for (int v = v0; v <= v1; ++v) {
     for (int u = u0; u <= u1; ++u) {
       const std::size_t i = static_cast<std::size_t>(v * W + u);
-      if (state_[i] == FloorPixel::kEmpty) continue;
+      if (state_[i] == FloorPixel::kNoPoint) continue;
       su += u + 0.5;
       sv += v + 0.5;
       ++n;
@@ -349,7 +349,7 @@ bool Superpixels::refine_seed(float cu, float cv, SuperpixelCluster& c) const {
   for (int v = v0; v <= v1; ++v) {
     for (int u = u0; u <= u1; ++u) {
       const std::size_t i = static_cast<std::size_t>(v * W + u);
-      if (state_[i] == FloorPixel::kEmpty) continue;
+      if (state_[i] == FloorPixel::kNoPoint) continue;
       const float du = static_cast<float>(u) + 0.5f - mu, dv = static_cast<float>(v) + 0.5f - mv;
       const float d = du * du + dv * dv;
       if (d < best) {
@@ -385,7 +385,7 @@ void Superpixels::seed_grid_cell(int gx, int gy, int n_grid) {
     int bu = -1, bv = -1;
     for (int v = v0; v <= v1; ++v) {
       for (int u = u0; u <= u1; ++u) {
-        if (state_[static_cast<std::size_t>(v * W + u)] == FloorPixel::kEmpty) continue;
+        if (state_[static_cast<std::size_t>(v * W + u)] == FloorPixel::kNoPoint) continue;
         const float du = static_cast<float>(u) + 0.5f - cu, dv = static_cast<float>(v) + 0.5f - cv;
         const float d = du * du + dv * dv;
         if (d < best) {

@@ -95,7 +95,7 @@ SuperpixelsConfig superpixels_config_from_yaml(const config::Node& map);
 
 // What the health check and preprocessing made of a pixel.
 enum class FloorPixel : std::uint8_t {
-  kEmpty = 0,          // no point, or a point the health check rejected
+  kNoPoint = 0,        // no point, or a point the health check rejected
   kMeasured = 1,       // a point that passed the health check
   kDefaultGround = 2,  // never observed: the start floor (preprocessing)
 };
@@ -145,7 +145,7 @@ class Superpixels {
   const SuperpixelCluster& segment(std::size_t k) const { return segments_[k]; }
 
   // Per pixel (row-major size x size): state, point and normal in E (meaningful where state is
-  // not kEmpty), the SLIC cluster (-1 none) and the segment (-1 none).
+  // not kNoPoint), the SLIC cluster (-1 none) and the segment (-1 none).
   const FloorPixel* state() const { return state_.get(); }
   Eigen::Vector3f point(std::size_t i) const { return {px_[i], py_[i], pz_[i]}; }
   Eigen::Vector3f normal(std::size_t i) const { return {nx_[i], ny_[i], nz_[i]}; }

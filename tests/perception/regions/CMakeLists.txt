@@ -8,3 +8,8 @@ target_link_libraries(quadpips_regions_scenes PUBLIC quadpips_perception_elevati
 
 quadpips_test(NAME perception_regions_test SOURCES regions_test.cpp
   DEPS quadpips_regions_scenes LABELS regions)
+
+# The issue's figures on the simulator's worlds through the whole pipeline (sim depth -> normals ->
+# egocan -> superpixels -> regions, and the elevation-map baseline on the same frames).
+quadpips_test(NAME perception_regions_sim_test SOURCES regions_sim_test.cpp
+  DEPS quadpips_regions_scenes quadpips_test_sim_frames quadpips_perception_egocan LABELS regions)

@@ -52,7 +52,7 @@ void write_superpixels_png(const std::string& path, const perception::Superpixel
   cv::Mat img(W * zoom, W * zoom, CV_8UC3, cv::Scalar(0, 0, 0));
   float y_lo = 1e9f, y_hi = -1e9f;
   for (std::size_t i = 0; i < static_cast<std::size_t>(W * W); ++i) {
-    if (sp.state()[i] == perception::FloorPixel::kEmpty) continue;
+    if (sp.state()[i] == perception::FloorPixel::kNoPoint) continue;
     y_lo = std::min(y_lo, sp.point(i).y());
     y_hi = std::max(y_hi, sp.point(i).y());
   }
@@ -63,7 +63,7 @@ void write_superpixels_png(const std::string& path, const perception::Superpixel
       const std::size_t i = static_cast<std::size_t>(v * W + u);
       cv::Vec3b c(0, 0, 0);
       const auto s = sp.state()[i];
-      if (s != perception::FloorPixel::kEmpty) {
+      if (s != perception::FloorPixel::kNoPoint) {
         // Near (high) surfaces bright; light from the normal for relief.
         const float g = 90.0f + 140.0f * (1.0f - (sp.point(i).y() - y_lo) / span);
         const float shade = std::clamp(-sp.normal(i).y(), 0.0f, 1.0f);

@@ -84,12 +84,12 @@ TEST(SuperpixelsHealthCheck, KeepsOnlyValidUprightSteppablePoints) {
   const FloorPixel* s = sp.state();
   auto at = [&](int u) { return s[static_cast<std::size_t>(10 * kW + u)]; };
   EXPECT_EQ(at(10), FloorPixel::kMeasured);
-  EXPECT_EQ(at(11), FloorPixel::kEmpty);
-  EXPECT_EQ(at(12), FloorPixel::kEmpty);
-  EXPECT_EQ(at(13), FloorPixel::kEmpty);
-  EXPECT_EQ(at(14), FloorPixel::kEmpty);
-  EXPECT_EQ(at(15), FloorPixel::kEmpty);
-  EXPECT_EQ(at(16), FloorPixel::kEmpty);
+  EXPECT_EQ(at(11), FloorPixel::kNoPoint);
+  EXPECT_EQ(at(12), FloorPixel::kNoPoint);
+  EXPECT_EQ(at(13), FloorPixel::kNoPoint);
+  EXPECT_EQ(at(14), FloorPixel::kNoPoint);
+  EXPECT_EQ(at(15), FloorPixel::kNoPoint);
+  EXPECT_EQ(at(16), FloorPixel::kNoPoint);
   EXPECT_EQ(sp.stats().measured, 1u);
   EXPECT_EQ(sp.stats().rejected_normal, 2u);
   EXPECT_EQ(sp.stats().rejected_label, 2u);
@@ -106,7 +106,7 @@ TEST(SuperpixelsHealthCheck, KeepsOnlyValidUprightSteppablePoints) {
   paper.update(*f);
   EXPECT_EQ(paper.state()[static_cast<std::size_t>(10 * kW + 11)], FloorPixel::kMeasured);
   EXPECT_EQ(paper.state()[static_cast<std::size_t>(10 * kW + 13)], FloorPixel::kMeasured);
-  EXPECT_EQ(paper.state()[static_cast<std::size_t>(10 * kW + 12)], FloorPixel::kEmpty);
+  EXPECT_EQ(paper.state()[static_cast<std::size_t>(10 * kW + 12)], FloorPixel::kNoPoint);
 }
 
 TEST(SuperpixelsPreprocessing, NeverObservedTakesTheStartFloorObservedRejectedStaysEmpty) {
@@ -124,7 +124,7 @@ TEST(SuperpixelsPreprocessing, NeverObservedTakesTheStartFloorObservedRejectedSt
     for (int u = 0; u < kW; u += 13) {
       const auto i = static_cast<std::size_t>(v * kW + u);
       if (u < kW / 2) {
-        EXPECT_EQ(sp.state()[i], FloorPixel::kEmpty);
+        EXPECT_EQ(sp.state()[i], FloorPixel::kNoPoint);
       } else {
         ASSERT_EQ(sp.state()[i], FloorPixel::kDefaultGround);
         EXPECT_NEAR(sp.point(i).y(), 0.35, 1e-5);
@@ -154,7 +154,7 @@ TEST(SuperpixelsPreprocessing, DefaultGroundOnlyNearTheStart) {
   // A pixel straight below (world xy 0) is filled, one at x/|y| = 1.5 (0.5 m away) is not.
   EXPECT_EQ(sp.state()[static_cast<std::size_t>(128 * kW + 128)], FloorPixel::kDefaultGround);
   const int far_u = 128 + static_cast<int>(1.5 * kF);
-  EXPECT_EQ(sp.state()[static_cast<std::size_t>(128 * kW + far_u)], FloorPixel::kEmpty);
+  EXPECT_EQ(sp.state()[static_cast<std::size_t>(128 * kW + far_u)], FloorPixel::kNoPoint);
 }
 
 TEST(SuperpixelsSlic, FlatFloorGivesAGridOfKDesClustersOnThePlane) {
