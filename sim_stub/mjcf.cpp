@@ -131,7 +131,7 @@ std::string build_mjcf(const robot::RobotDescription& robot, const World& world,
   // Euler integrates joint damping implicitly; one thread, fixed dt: bit-identical runs.
   o << "  <option timestep=\"" << num(opt.timestep)
     << "\" gravity=\"0 0 -9.81\" integrator=\"Euler\" solver=\"Newton\" iterations=\"50\" "
-       "tolerance=\"1e-10\" cone=\"pyramidal\"/>\n";
+       "tolerance=\"1e-10\" cone=\"pyramidal\" impratio=\"" << num(opt.impratio) << "\"/>\n";
   // Constraint rows: 4 per pyramidal contact, plus joint limits and friction loss; the stack MuJoCo
   // allocates grows with njmax^2, so keep it no larger than needed (Simulator::warnings() tells).
   o << "  <size njmax=\"400\" nconmax=\"100\"/>\n";

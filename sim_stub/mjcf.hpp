@@ -28,6 +28,10 @@ struct MjcfOptions {
   double timestep = 0.001;     // s, physics step
   double foot_friction = 0.8;  // Coulomb coefficient of the foot spheres (they win every pair)
   double terrain_friction = 1.0;
+  // MuJoCo's ratio of frictional to normal constraint impedance. At MuJoCo's default 1 the soft
+  // pyramidal contacts let loaded feet creep under tangential load (ANYmal C: 3-4 mm per trot
+  // stance, 2.7 cm after a 0.3 m/s lateral push while standing); 5 makes them hold (under 1 cm).
+  double impratio = 1.0;
 };
 
 // Throws std::runtime_error when the URDF holds something the simulation cannot express.

@@ -69,6 +69,7 @@ void Simulator::compile(const SimOptions& opt) {
   MjcfOptions mo;
   mo.timestep = opt.physics_dt;
   mo.foot_friction = opt.foot_friction >= 0.0 ? opt.foot_friction : robot_.foot_friction;
+  mo.impratio = opt.impratio;
   const std::string xml = build_mjcf(robot_, world_, mo);
 
   auto vfs = std::make_unique_for_overwrite<mjVFS>();
@@ -178,6 +179,90 @@ void Simulator::compute_standing() {
 }
 
 void Simulator::reset(std::uint64_t seed) {
+  begin_trial(seed);
+
+  // Place the feet (at the nominal stance) just above the highest terrain under any of them.
+  const Eigen::Matrix3d Ryaw = Eigen::AngleAxisd(start_yaw_, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const auto feet = robot_.foot_positions(robot_.nominal_joints);
+  double z = -std::numeric_limits<double>::infinity();
+  for (const auto& f : feet) {
+    const Eigen::Vector3d w = Ryaw * f + Eigen::Vector3d(start_x_, start_y_, 0.0);
+    z = std::max(z, terrain_->height_at(w.x(), w.y()) + robot_.foot_radius - f.z());
+  }
+  mj_resetData(m_, d_);
+  d_->qpos[0] = start_x_;
+  d_->qpos[1] = start_y_;
+  d_->qpos[2] = z + kDropClearance;
+  d_->qpos[3] = std::cos(start_yaw_ / 2);
+  d_->qpos[6] = std::sin(start_yaw_ / 2);
+  for (std::size_t i = 0; i < msg::kJoints; ++i) d_->qpos[qadr_[i]] = robot_.nominal_joints[i];
+  settle(standing_);
+  judge_armed_ = true;
+  arm_judge_now();
+}
+
+void Simulator::reset_to_joints(std::uint64_t seed, const msg::Joints& q) {
+  begin_trial(seed);
+  mj_resetData(m_, d_);
+  d_->qpos[0] = start_x_;
+  d_->qpos[1] = start_y_;
+  d_->qpos[3] = std::cos(start_yaw_ / 2);
+  d_->qpos[6] = std::sin(start_yaw_ / 2);
+  for (std::size_t i = 0; i < msg::kJoints; ++i) d_->qpos[qadr_[i]] = q[i];
+  // Drop height: every robot collision geom's bounding sphere clear of the terrain under it.
+  d_->qpos[2] = 0.0;
+  mj_kinematics(m_, d_);
+  double lift = -std::numeric_limits<double>::infinity();
+  for (std::size_t g = 0; g < geom_terrain_.size(); ++g) {
+    if (geom_terrain_[g] >= 0 || m_->geom_bodyid[g] == 0) continue;
+    const mjtNum* p = d_->geom_xpos + 3 * g;
+    lift = std::max(lift, terrain_->height_at(p[0], p[1]) + m_->geom_rbound[g] - p[2]);
+  }
+  d_->qpos[2] = lift + kDropClearance;
+  msg::JointCommand hold{};
+  hold.mode = msg::CommandMode::kActive;
+  for (std::size_t i = 0; i < msg::kJoints; ++i) {
+    hold.q[i] = q[i];
+    hold.kp[i] = robot_.kp[i % robot::kJointsPerLeg];
+    hold.kd[i] = robot_.kd[i % robot::kJointsPerLeg];
+  }
+  settle(hold);
+  judge_armed_ = false;
+}
+
+void Simulator::arm_judge() {
+  if (judge_armed_) return;
+  judge_armed_ = true;
+  arm_judge_now();
+}
+
+void Simulator::arm_judge_now() {
+  judge_.reset(start_x_, start_y_, world_.goal.x, world_.goal.y, world_.goal.radius, world_.time_limit,
+               robot_.nominal_base_height, opt_.judge);
+  judge_tick();
+}
+
+void Simulator::apply_base_velocity_change(const Eigen::Vector3d& dv, const Eigen::Vector3d& dw) {
+  for (int k = 0; k < 3; ++k) {
+    d_->qvel[k] += dv(k);
+    d_->qvel[3 + k] += dw(k);
+  }
+  step1_done_ = false;  // velocity-dependent terms of the pending mj_step1 are stale now
+}
+
+void Simulator::settle(const msg::JointCommand& cmd) {
+  step1_done_ = false;
+  cmd_ = cmd;
+  applied_.fill(0.0);
+  foot_force_.fill(0.0);
+  const auto n = static_cast<int>(std::lround(opt_.settle_time / opt_.physics_dt));
+  physics_steps(n);
+  d_->time = 0.0;
+  time_ = 0;
+  seq_ = 0;
+}
+
+void Simulator::begin_trial(std::uint64_t seed) {
   seed_ = seed;
   Rng trial(seed, kStreamTrial);
   enc_rng_ = Rng(seed, kStreamEncoders);
@@ -195,34 +280,6 @@ void Simulator::reset(std::uint64_t seed) {
   start_x_ = world_.start.x + trial.uniform(-world_.trial.start_xy, world_.trial.start_xy);
   start_y_ = world_.start.y + trial.uniform(-world_.trial.start_xy, world_.trial.start_xy);
   start_yaw_ = world_.start.yaw + trial.uniform(-world_.trial.start_yaw, world_.trial.start_yaw);
-
-  // Place the feet (at the nominal stance) just above the highest terrain under any of them.
-  const Eigen::Matrix3d Ryaw = Eigen::AngleAxisd(start_yaw_, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const auto feet = robot_.foot_positions(robot_.nominal_joints);
-  double z = -std::numeric_limits<double>::infinity();
-  for (const auto& f : feet) {
-    const Eigen::Vector3d w = Ryaw * f + Eigen::Vector3d(start_x_, start_y_, 0.0);
-    z = std::max(z, terrain_->height_at(w.x(), w.y()) + robot_.foot_radius - f.z());
-  }
-  mj_resetData(m_, d_);
-  d_->qpos[0] = start_x_;
-  d_->qpos[1] = start_y_;
-  d_->qpos[2] = z + kDropClearance;
-  d_->qpos[3] = std::cos(start_yaw_ / 2);
-  d_->qpos[6] = std::sin(start_yaw_ / 2);
-  for (std::size_t i = 0; i < msg::kJoints; ++i) d_->qpos[qadr_[i]] = robot_.nominal_joints[i];
-  step1_done_ = false;
-  cmd_ = standing_;
-  applied_.fill(0.0);
-  foot_force_.fill(0.0);
-  const auto settle = static_cast<int>(std::lround(opt_.settle_time / opt_.physics_dt));
-  physics_steps(settle);
-  d_->time = 0.0;
-  time_ = 0;
-  seq_ = 0;
-  judge_.reset(start_x_, start_y_, world_.goal.x, world_.goal.y, world_.goal.radius, world_.time_limit,
-               robot_.nominal_base_height, opt_.judge);
-  judge_tick();
 }
 
 bool Simulator::set_command(const msg::JointCommand& cmd) {
@@ -281,7 +338,7 @@ void Simulator::physics_steps(int n) {
 void Simulator::step() {
   physics_steps(substeps_);
   time_ += control_ns_;
-  judge_tick();
+  if (judge_armed_) judge_tick();
 }
 
 void Simulator::judge_tick() {

@@ -59,6 +59,9 @@ struct SimOptions {
   bool noise = true;           // sensor noise (encoders, IMU, depth); false: exact readings
   double foot_friction = -1.0; // < 0: the robot YAML's sim.foot_friction
   double settle_time = 0.5;    // s of standing before t = 0
+  // MuJoCo's frictional/normal contact impedance ratio (MjcfOptions::impratio): 1 is MuJoCo's
+  // default; 5 stops the loaded feet creeping (ANYmal C's especially) under tangential load.
+  double impratio = 1.0;
   ImuNoise imu{};
   EncoderNoise encoders{};
   DepthNoise depth{};          // depth.enabled is ANDed with `noise`
@@ -76,6 +79,20 @@ class Simulator {
 
   // A new trial from `seed`: start jitter, placement, settling; the clock restarts at 0.
   void reset(std::uint64_t seed);
+  // A trial that starts from the joint angles `q` instead of the nominal stance (e.g. legs folded:
+  // the robot lying on the terrain): the start jitter of reset(seed), the robot dropped from just
+  // above the terrain (every collision geom clear of it) and settled for settle_time under a joint
+  // PD (the robot's gains, no feed-forward) holding `q`; the clock restarts at 0. The judge is
+  // suspended (a lying torso touches the ground) until arm_judge(). The hold stays the command
+  // until set_command().
+  void reset_to_joints(std::uint64_t seed, const msg::Joints& q);
+  // Starts judging the trial from time() (after a stand-up); a no-op when it already judges.
+  void arm_judge();
+  bool judge_armed() const { return judge_armed_; }
+  // A push: adds dv (world, m/s) to the base's linear velocity and dw (base axes, rad/s) to its
+  // angular velocity, at once, before the next step(). The state stays consistent (the next
+  // physics step recomputes everything velocity-dependent).
+  void apply_base_velocity_change(const Eigen::Vector3d& dv, const Eigen::Vector3d& dw = Eigen::Vector3d::Zero());
 
   // Held until the next call. A command with a non-finite value is refused (returns false) and
   // the previous one stands.
@@ -122,6 +139,9 @@ class Simulator {
  private:
   void compile(const SimOptions& opt);
   void compute_standing();
+  void begin_trial(std::uint64_t seed);           // seeded streams, biases and start of a trial
+  void settle(const msg::JointCommand& cmd);      // settle_time of physics under cmd; clock to 0
+  void arm_judge_now();
   void apply_command();
   void physics_steps(int n);
   void judge_tick();
@@ -151,6 +171,7 @@ class Simulator {
   TimeNs control_ns_ = kNsPerMs;
   int substeps_ = 1;
   bool step1_done_ = false;
+  bool judge_armed_ = true;
   std::uint64_t seed_ = 0;
   std::uint64_t seq_ = 0;
   Rng enc_rng_, imu_rng_;

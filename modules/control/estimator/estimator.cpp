@@ -120,4 +120,46 @@ void StateEstimator::from_ground_truth(const msg::GroundTruth& gt, const Estimat
   out.valid = true;
 }
 
+LegOdometry::LegOdometry(const model::RigidBodyModel& model, double foot_radius)
+    : model_(model), radius_(foot_radius), d_(std::make_unique<model::ModelData>()) {}
+
+LegOdometry::~LegOdometry() = default;
+
+void LegOdometry::compute(EstimatorInput& in) noexcept {
+  // The model with its base at the origin, at rest: world coordinates are base coordinates and
+  // the foot velocities are relative to the base.
+  model::ConfigVector q = model::ConfigVector::Zero();
+  q(3) = 1.0;
+  model::VelocityVector v = model::VelocityVector::Zero();
+  for (std::size_t j = 0; j < msg::kJoints; ++j) {
+    q(7 + static_cast<Eigen::Index>(j)) = in.q[j];
+    v(6 + static_cast<Eigen::Index>(j)) = in.dq[j];
+  }
+  model_.update_kinematics(q, v, *d_);
+  model_.compute_foot_jacobians(*d_);
+  const Eigen::Matrix3d Rb = quat(in.imu.orientation).toRotationMatrix();  // world_R_base
+  const Eigen::Vector3d w = vec(in.imu.gyro);                                // base rate, base axes
+  const Eigen::Vector3d down = Rb.transpose() * Eigen::Vector3d(0.0, 0.0, -radius_);
+  for (std::size_t i = 0; i < msg::kLegs; ++i) {
+    const auto b = static_cast<std::size_t>(model_.foot_body(static_cast<int>(i)));
+    const Eigen::Matrix3d& R = d_->body[b].rotation;                    // base_R_link
+    const Eigen::Vector3d omega = R * d_->velocity[b].head<3>();        // link rate, base axes
+    if (!in.contact[i] || !was_contact_[i]) sole_[i] = R.transpose() * down;
+    was_contact_[i] = in.contact[i];
+    const Eigen::Vector3d& c = d_->foot_position[i];
+    const Eigen::Vector3d dc = d_->foot_jacobian[i] * v;
+    const Eigen::Vector3d arm = R * sole_[i];
+    // Horizontally the touched-down point; vertically the sphere's lowest point (the held point
+    // rises by r (1 - cos theta) as the link turns by theta, which would bias the height: 1.3 cm
+    // after an ANYmal's stand-up from lying). Velocities in the world, as the filter uses them.
+    Eigen::Vector3d p = c + arm;
+    p += Rb.transpose() * Eigen::Vector3d(0.0, 0.0, -radius_ - (Rb * arm).z());
+    const Eigen::Vector3d v_point = Rb * (w.cross(c + arm) + dc + omega.cross(arm));
+    const Eigen::Vector3d v_centre = Rb * (w.cross(c) + dc);
+    const Eigen::Vector3d v_world(v_point.x(), v_point.y(), v_centre.z());
+    in.foot_in_base[i] = p;
+    in.foot_vel_in_base[i] = Rb.transpose() * v_world - w.cross(p);  // the filter forms R (w x p + dp)
+  }
+}
+
 }  // namespace quadpips::control

@@ -16,8 +16,10 @@
 // Real-time: fixed-size Eigen matrices, no allocation per step.
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 
 #include "common/msg/messages.hpp"
+#include "control/model/model.hpp"
 
 namespace quadpips::control {
 
@@ -70,6 +72,34 @@ class StateEstimator {
   StateVec x_ = StateVec::Zero();
   StateMat P_ = StateMat::Identity();
   bool initialised_ = false;
+};
+
+// Leg odometry for the filter from the rigid-body model: per foot, the point of the foot sphere
+// that was lowest (the contact point: sphere centre minus the radius along the contact normal,
+// world z) when the foot last touched down, held fixed on the foot link through the stance, in
+// base coordinates, and its velocity from the joint rates. The sphere rolls while the leg turns
+// over it, so its centre and its lowest point move along the ground by radius x the link's
+// rotation (about a centimetre per stance of a walking Go2); the touched-down point does not, so
+// the filter's no-slip measurement holds. Its height is taken from the lowest point (the held
+// point rises by r (1 - cos theta) as the link turns by theta, e.g. through a stand-up). With
+// these, the filter's ground_height is the terrain's.
+class LegOdometry {
+ public:
+  LegOdometry(const model::RigidBodyModel& model, double foot_radius);
+  ~LegOdometry();
+  LegOdometry(const LegOdometry&) = delete;
+  LegOdometry& operator=(const LegOdometry&) = delete;
+
+  // Fills in.foot_in_base and in.foot_vel_in_base from in.q, in.dq, in.imu (orientation, gyro)
+  // and in.contact (a foot not in contact takes its lowest point afresh). Allocation-free.
+  void compute(EstimatorInput& in) noexcept;
+
+ private:
+  const model::RigidBodyModel& model_;
+  double radius_;
+  std::unique_ptr<model::ModelData> d_;
+  std::array<Eigen::Vector3d, msg::kLegs> sole_{};  // the contact point in the foot link's frame
+  std::array<bool, msg::kLegs> was_contact_{};
 };
 
 }  // namespace quadpips::control

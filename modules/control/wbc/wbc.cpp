@@ -261,7 +261,9 @@ const WbcOutput& WholeBodyController::step(const model::ConfigVector& q, const m
 void WholeBodyController::command(const WbcReference& ref, msg::JointCommand& out) const noexcept {
   out.mode = msg::CommandMode::kActive;
   for (std::size_t j = 0; j < msg::kJoints; ++j) {
-    out.tau_ff[j] = out_.status == WbcStatus::kFailed ? 0.0 : out_.tau[j];
+    const double dq = ref.joint_velocity[j];
+    const double drive = cfg_.joint_damping * dq + cfg_.joint_friction * std::tanh(dq / cfg_.friction_velocity);
+    out.tau_ff[j] = out_.status == WbcStatus::kFailed ? 0.0 : out_.tau[j] + drive;
     out.q[j] = ref.joint_position[j];
     out.dq[j] = ref.joint_velocity[j];
     out.kp[j] = cfg_.kp_feedthrough;

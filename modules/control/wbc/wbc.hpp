@@ -39,6 +39,14 @@ struct WbcConfig {
   // their own rate): small gains, the torque carries the motion.
   double kp_feedthrough = 0.0, kd_feedthrough = 1.0;
   bool hierarchical = true;           // false: the weighted single QP
+  // The drives' viscous damping (N m s/rad) and Coulomb friction (N m), which the rigid-body
+  // model leaves out, compensated in the feed-forward torque along the reference joint rates:
+  //   tau_ff += damping dq_ref + friction tanh(dq_ref / friction_velocity)
+  // (the robot YAML's sim.joint_damping / sim.joint_friction: MuJoCo's joint damping and
+  // frictionloss in the simulation). Zero: no compensation.
+  double joint_damping = 0.0;
+  double joint_friction = 0.0;
+  double friction_velocity = 0.05;    // rad/s, smoothing of the Coulomb term
 };
 
 // What the WBC tracks in one step (world frame unless stated).

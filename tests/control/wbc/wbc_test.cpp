@@ -163,6 +163,34 @@ TEST_P(WbcOnRobot, TorquesRespectLimitsAndForcesTheirCones) {
   for (std::size_t j = 0; j < msg::kJoints; ++j) EXPECT_LE(std::fabs(out.tau[j]), rig.robot.limits[j].tau_max + 1e-6);
 }
 
+// The drives' damping and Coulomb friction (the robot YAML's sim values) compensated along the
+// reference joint rates: tau_ff = tau_wbc + b dq_ref + c tanh(dq_ref / 0.05), and nothing when the
+// coefficients are zero (the default).
+TEST_P(WbcOnRobot, CompensatesDriveDampingAndFriction) {
+  Rig rig(GetParam());
+  for (int k = 0; k < 100; ++k) rig.tick();
+  rig.read_state();
+  for (std::size_t j = 0; j < msg::kJoints; ++j) rig.ref.joint_velocity[j] = 0.05 * (static_cast<double>(j) - 5.5);
+  const WbcOutput& plain = rig.wbc->step(rig.q, rig.v, rig.ref);
+  ASSERT_EQ(plain.status, WbcStatus::kOk);
+  msg::JointCommand cmd;
+  rig.wbc->command(rig.ref, cmd);
+  for (std::size_t j = 0; j < msg::kJoints; ++j) EXPECT_EQ(cmd.tau_ff[j], plain.tau[j]) << j;
+  WbcConfig cfg = rig.wbc->config();
+  cfg.joint_damping = rig.robot.joint_damping;
+  cfg.joint_friction = rig.robot.joint_friction;
+  WholeBodyController comp(*rig.model, cfg);
+  const WbcOutput& out = comp.step(rig.q, rig.v, rig.ref);
+  ASSERT_EQ(out.status, WbcStatus::kOk);
+  comp.command(rig.ref, cmd);
+  for (std::size_t j = 0; j < msg::kJoints; ++j) {
+    const double dq = rig.ref.joint_velocity[j];
+    const double expected = out.tau[j] + rig.robot.joint_damping * dq + rig.robot.joint_friction * std::tanh(dq / 0.05);
+    EXPECT_NEAR(cmd.tau_ff[j], expected, 1e-12) << j;
+    EXPECT_NEAR(out.tau[j], plain.tau[j], 1e-9) << "the QPs are unchanged";
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Robots, WbcOnRobot, ::testing::Values("go2", "anymal_c"));
 
 }  // namespace

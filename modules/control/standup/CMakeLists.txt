@@ -1,0 +1,1 @@
+quadpips_module(NAME control_standup SOURCES standup.cpp DEPS quadpips_control_wbc quadpips_control_model quadpips_common)
