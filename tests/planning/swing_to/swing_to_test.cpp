@@ -1,0 +1,316 @@
+// The swing trajectory optimisation: for each robot, a static-walk plan over flat ground and one
+// over stepping stones solved transition by transition; every knot re-checked against the MPC's
+// model (SrbdModel::dynamics, ::feet) and the regions themselves by the code below, which shares
+// nothing with the NLP callbacks; derivatives of the NLP against central differences; failures
+// reported with Ipopt's status and the transition.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "planning/swing_to/swing_to.hpp"
+#include "tests/control/mpc/mpc_fixture.hpp"
+#include "tests/planning/swing_to/plans.hpp"
+
+namespace quadpips::planning::swing_to {
+namespace {
+
+using control::mpc::kIdxForce;
+using control::mpc::kIdxJoints;
+using control::mpc::kIdxJointVel;
+using control::mpc::SrbdModel;
+constexpr std::size_t uz(int i) { return static_cast<std::size_t>(i); }
+
+struct Robot {
+  control::mpc::testing::RobotSetup setup;
+  SrbdModel srbd;
+  explicit Robot(const std::string& name) : setup(name), srbd(SrbdModel::build(*setup.model, setup.robot)) {}
+};
+
+double step_length(const std::string& robot) { return robot == "go2" ? 0.08 : 0.12; }
+
+const msg::PlanarRegion* region_by_id(const msg::PlanarRegions& r, std::uint32_t id) {
+  for (std::uint32_t i = 0; i < r.count; ++i)
+    if (r.regions[i].id == id) return &r.regions[i];
+  return nullptr;
+}
+
+// Signed distance of the ground point g (world) inside the region's polygon (>= 0: inside), and
+// its height above the region's plane.
+void region_distance(const msg::PlanarRegion& reg, const Eigen::Vector3d& g, double& inside, double& height) {
+  const auto& q = reg.world_T_region.rotation;
+  const auto& t = reg.world_T_region.translation;
+  const Eigen::Matrix3d R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  const Eigen::Vector3d l = R.transpose() * (g - Eigen::Vector3d(t[0], t[1], t[2]));
+  height = l.z();
+  inside = 1e9;
+  for (std::size_t i = 0; i < reg.n_vertices; ++i) {
+    const auto& a = reg.boundary[i];
+    const auto& b = reg.boundary[(i + 1) % reg.n_vertices];
+    const Eigen::Vector2d e(b[0] - a[0], b[1] - a[1]);
+    const Eigen::Vector2d inward(-e.y(), e.x());  // CCW polygon: left of each edge
+    inside = std::min(inside, inward.normalized().dot(Eigen::Vector2d(l.x() - a[0], l.y() - a[1])));
+  }
+}
+
+struct CheckReport {
+  double dynamics = 0, slip = 0, plane = 0, outside = 0, friction = 0, swing_force = 0, joint_limit = 0, joint_rate = 0;
+  double worst() const {
+    return std::max({dynamics, slip, plane, outside, friction, swing_force, joint_limit, joint_rate});
+  }
+};
+
+// Every knot of a transition against the model and the plan (independent of the NLP code).
+CheckReport check(const SrbdModel& m, const SwingToConfig& cfg, const msg::FootholdPlan& plan, const msg::PlanarRegions& regions,
+                  const TransitionResult& r) {
+  CheckReport c;
+  const msg::Stance& a = plan.stances[r.transition];
+  const msg::Stance& b = plan.stances[r.transition + 1];
+  const double mu_cone = cfg.friction / std::sqrt(2.0);  // the pyramid lies inside this cone
+  for (int k = 0; k <= kKnots; ++k) {
+    const StateVector& x = r.x[uz(k)];
+    std::array<Eigen::Vector3d, 4> feet;
+    m.feet(x, InputVector::Zero(), feet, nullptr);
+    if (k < kKnots) {
+      StateVector f;
+      m.dynamics(x, r.u[uz(k)], f, nullptr, nullptr);
+      c.dynamics = std::max(c.dynamics, (r.x[uz(k + 1)] - x - r.dt * f).cwiseAbs().maxCoeff());
+    }
+    for (int j = 0; j < 12; ++j) {
+      c.joint_limit = std::max({c.joint_limit, m.q_min[uz(j)] - x(kIdxJoints + j), x(kIdxJoints + j) - m.q_max[uz(j)]});
+      if (k < kKnots) c.joint_rate = std::max(c.joint_rate, std::fabs(r.u[uz(k)](kIdxJointVel + j)) - m.dq_max[uz(j)]);
+    }
+    for (int i = 0; i < 4; ++i) {
+      const bool contact = r.contact[uz(k)][uz(i)];
+      const bool moved = (Eigen::Vector3d(a.foot[uz(i)][0], a.foot[uz(i)][1], a.foot[uz(i)][2]) -
+                          Eigen::Vector3d(b.foot[uz(i)][0], b.foot[uz(i)][1], b.foot[uz(i)][2])).norm() > 1e-3;
+      const bool landed = moved && k > kKnots / 2;
+      const msg::PlanarRegion* reg = region_by_id(regions, landed || !moved ? b.region[uz(i)] : a.region[uz(i)]);
+      if (k < kKnots) {
+        const Eigen::Vector3d F = r.u[uz(k)].segment<3>(kIdxForce + 3 * i);
+        if (!contact) {
+          c.swing_force = std::max(c.swing_force, F.norm());
+        } else {
+          const Eigen::Vector3d n = reg != nullptr ? Eigen::Vector3d(reg->normal[0], reg->normal[1], reg->normal[2]) : Eigen::Vector3d::UnitZ();
+          const double fn = n.dot(F);
+          c.friction = std::max(c.friction, (F - fn * n).norm() - mu_cone * std::sqrt(2.0) * fn);
+        }
+      }
+      if (contact && reg != nullptr) {
+        // The foot sphere touches the region's plane inside its polygon.
+        const Eigen::Vector3d n(reg->normal[0], reg->normal[1], reg->normal[2]);
+        double inside = 0, height = 0;
+        region_distance(*reg, feet[uz(i)] - m.foot_radius * n, inside, height);
+        c.plane = std::max(c.plane, std::fabs(height));
+        c.outside = std::max(c.outside, -inside);
+        if (k > 0 && r.contact[uz(k - 1)][uz(i)]) {
+          std::array<Eigen::Vector3d, 4> prev;
+          m.feet(r.x[uz(k - 1)], InputVector::Zero(), prev, nullptr);
+          c.slip = std::max(c.slip, (feet[uz(i)] - prev[uz(i)]).norm());
+        }
+      }
+    }
+  }
+  return c;
+}
+
+struct Case {
+  const char* robot;
+  bool stones;
+};
+void PrintTo(const Case& c, std::ostream* os) { *os << c.robot << (c.stones ? " stones" : " flat"); }
+
+class SwingToPlans : public ::testing::TestWithParam<Case> {};
+
+TEST_P(SwingToPlans, EveryKnotSatisfiesTheModelAndTheRegions) {
+  const Case cs = GetParam();
+  Robot rb(cs.robot);
+  const SwingToConfig cfg;
+  SwingTrajectoryOptimizer to(rb.srbd, cfg);
+  const testing::PlanScene sc = testing::static_walk(rb.srbd, cs.stones, step_length(cs.robot), 5);
+  // Chained: each transition starts from the previous one's last state.
+  std::vector<TransitionResult> results(sc.plan.count - 1);
+  const std::size_t solved = to.solve_plan(sc.plan, 0, *sc.regions, results);
+  for (std::size_t i = 0; i + 1 < sc.plan.count; ++i) {
+    const TransitionResult* r = &results[i];
+    const bool ok = i < solved;
+    if (i > solved) break;
+    if (i > 0) {
+      EXPECT_EQ((r->x[0] - results[i - 1].x[uz(kKnots)]).cwiseAbs().maxCoeff(), 0.0) << "chained";
+    }
+    std::printf("%s %s transition %zu: %s (%s), %d iterations, %.1f ms, cost %.4g, re-check %.2e\n", cs.robot,
+                cs.stones ? "stones" : "flat", i, to_string(r->status), r->ipopt_status_name.c_str(), r->iterations, r->solve_ms,
+                r->cost, r->max_violation);
+    ASSERT_TRUE(ok) << r->message;
+    const CheckReport c = check(rb.srbd, cfg, sc.plan, *sc.regions, *r);
+    EXPECT_LT(c.dynamics, 1e-6);
+    EXPECT_LT(c.slip, 1e-6);
+    EXPECT_LT(c.plane, 1e-6) << "stance feet on their regions' planes";
+    EXPECT_LT(c.outside, 1e-6) << "stance feet inside their regions";
+    EXPECT_LT(c.friction, 1e-6);
+    EXPECT_LT(c.swing_force, 1e-9);
+    EXPECT_LT(c.joint_limit, 1e-6);
+    EXPECT_LT(c.joint_rate, 1e-6);
+    // The swing foot lands where the plan put it (within the region) and clears the ground.
+    std::array<Eigen::Vector3d, 4> end;
+    rb.srbd.feet(r->x[uz(kKnots)], InputVector::Zero(), end, nullptr);
+    const auto& target = sc.plan.stances[i + 1].foot;
+    for (int l = 0; l < 4; ++l) {
+      const Eigen::Vector3d g = end[uz(l)] - rb.srbd.foot_radius * Eigen::Vector3d::UnitZ();
+      EXPECT_LT((g - Eigen::Vector3d(target[uz(l)][0], target[uz(l)][1], target[uz(l)][2])).head<2>().norm(), 0.06) << "leg " << l;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Robots, SwingToPlans,
+                         ::testing::Values(Case{"go2", false}, Case{"go2", true}, Case{"anymal_c", false}, Case{"anymal_c", true}),
+                         [](const ::testing::TestParamInfo<Case>& i) {
+                           return std::string(i.param.robot) + (i.param.stones ? "_stones" : "_flat");
+                         });
+
+// ------------------------------------------------------------------ derivatives
+
+class SwingToDerivatives : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SwingToDerivatives, MatchCentralDifferences) {
+  Robot rb(GetParam());
+  const SwingToConfig cfg;
+  SwingTrajectoryOptimizer to(rb.srbd, cfg);
+  const testing::PlanScene sc = testing::static_walk(rb.srbd, true, step_length(GetParam()), 3);
+  auto p = std::make_unique<TransitionProblem>();
+  SolveStatus st;
+  std::string why;
+  ASSERT_TRUE(to.setup(sc.plan, 0, *sc.regions, *p, st, why)) << why;
+  const TransitionNlp nlp(rb.srbd, cfg, to.terminal_weight(), *p);
+  const auto n = uz(nlp.n()), m = uz(nlp.m());
+  // A generic point: the guess, perturbed (nonzero momenta, tilted base, forces off the normal).
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<double> z(n), lambda(m), g(m), gp(m), gm(m);
+  nlp.initial_point(z.data());
+  for (std::size_t j = 0; j < n; ++j) z[j] += 0.02 * U(rng) * (1.0 + 0.5 * std::fabs(z[j]));
+  for (auto& l : lambda) l = U(rng);
+  const double sigma = 0.7;
+  // Sparse -> dense.
+  std::vector<int> jr(uz(nlp.nnz_jacobian())), jc(jr.size()), hr(uz(nlp.nnz_hessian())), hc(hr.size());
+  std::vector<double> jv(jr.size()), hv(hr.size());
+  nlp.jacobian_structure(jr.data(), jc.data());
+  nlp.jacobian_values(z.data(), jv.data());
+  nlp.hessian_structure(hr.data(), hc.data());
+  nlp.hessian_values(z.data(), sigma, lambda.data(), hv.data());
+  std::vector<double> J(m * n, 0.0), H(n * n, 0.0);
+  for (std::size_t e = 0; e < jr.size(); ++e) J[uz(jr[e]) * n + uz(jc[e])] += jv[e];
+  for (std::size_t e = 0; e < hr.size(); ++e) {
+    ASSERT_GE(hr[e], hc[e]) << "lower triangle";
+    H[uz(hr[e]) * n + uz(hc[e])] += hv[e];
+    if (hr[e] != hc[e]) H[uz(hc[e]) * n + uz(hr[e])] += hv[e];
+  }
+  std::vector<double> grad(n), gradp(n), gradm(n);
+  nlp.gradient(z.data(), grad.data());
+  // Gradient of the Lagrangian sigma f + lambda' g, from the analytic gradient and Jacobian.
+  auto lagrangian_gradient = [&](const std::vector<double>& zz, std::vector<double>& out) {
+    std::vector<double> gr(n), vals(jr.size());
+    nlp.gradient(zz.data(), gr.data());
+    nlp.jacobian_values(zz.data(), vals.data());
+    for (std::size_t j = 0; j < n; ++j) out[j] = sigma * gr[j];
+    for (std::size_t e = 0; e < jr.size(); ++e) out[uz(jc[e])] += lambda[uz(jr[e])] * vals[e];
+  };
+  double worst_g = 0, worst_j = 0, worst_h = 0;
+  const double h = 1e-6;
+  std::vector<double> lp(n), lm(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    std::vector<double> zp = z, zm = z;
+    zp[j] += h;
+    zm[j] -= h;
+    const double fd = (nlp.objective(zp.data()) - nlp.objective(zm.data())) / (2 * h);
+    worst_g = std::max(worst_g, std::fabs(fd - grad[j]) / std::max(1.0, std::fabs(fd)));
+    nlp.constraints(zp.data(), gp.data());
+    nlp.constraints(zm.data(), gm.data());
+    for (std::size_t r = 0; r < m; ++r) {
+      const double d = (gp[r] - gm[r]) / (2 * h);
+      worst_j = std::max(worst_j, std::fabs(d - J[r * n + j]) / std::max(1.0, std::fabs(d)));
+    }
+    lagrangian_gradient(zp, lp);
+    lagrangian_gradient(zm, lm);
+    for (std::size_t r = 0; r < n; ++r) {
+      const double d = (lp[r] - lm[r]) / (2 * h);
+      worst_h = std::max(worst_h, std::fabs(d - H[r * n + j]) / std::max(1.0, std::fabs(d)));
+    }
+  }
+  std::printf("%s: n %zu, m %zu, nnz J %zu, nnz H %zu; worst relative error: gradient %.2e, Jacobian %.2e, Hessian %.2e\n",
+              GetParam(), n, m, jr.size(), hr.size(), worst_g, worst_j, worst_h);
+  EXPECT_LT(worst_g, 1e-5);
+  EXPECT_LT(worst_j, 1e-5);
+  EXPECT_LT(worst_h, 1e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Robots, SwingToDerivatives, ::testing::Values("go2", "anymal_c"));
+
+// ------------------------------------------------------------------ failures are reported
+
+TEST(SwingToFailures, NonConvergedSolveCarriesIpoptStatusAndTransition) {
+  Robot rb("go2");
+  SwingToConfig cfg;
+  cfg.max_iterations = 2;
+  SwingTrajectoryOptimizer to(rb.srbd, cfg);
+  const testing::PlanScene sc = testing::static_walk(rb.srbd, true, 0.08, 3);
+  auto r = std::make_unique<TransitionResult>();
+  EXPECT_FALSE(to.solve(sc.plan, 1, *sc.regions, *r));
+  EXPECT_EQ(r->status, SolveStatus::kNotConverged);
+  EXPECT_EQ(r->ipopt_status_name, "Maximum_Iterations_Exceeded");
+  EXPECT_EQ(r->transition, 1u);
+  EXPECT_NE(r->message.find("transition 1 -> 2"), std::string::npos) << r->message;
+  EXPECT_FALSE(r->ok());
+}
+
+TEST(SwingToFailures, UnreachableStanceAndBadInputAreRefusedBeforeSolving) {
+  Robot rb("go2");
+  SwingTrajectoryOptimizer to(rb.srbd, SwingToConfig{});
+  testing::PlanScene sc = testing::static_walk(rb.srbd, false, 0.08, 3);
+  auto r = std::make_unique<TransitionResult>();
+  // A touchdown 0.6 m ahead of the torso: no torso sample reaches it.
+  msg::FootholdPlan far = sc.plan;
+  far.stances[1].foot[2][0] += 0.6;
+  EXPECT_FALSE(to.solve(far, 0, *sc.regions, *r));
+  EXPECT_EQ(r->status, SolveStatus::kInfeasibleStance) << r->message;
+  EXPECT_NE(r->message.find("transition 0 -> 1"), std::string::npos) << r->message;
+  // The last stance starts no transition.
+  EXPECT_FALSE(to.solve(sc.plan, 2, *sc.regions, *r));
+  EXPECT_EQ(r->status, SolveStatus::kBadInput);
+  // A region id the regions do not hold.
+  msg::FootholdPlan bad = sc.plan;
+  bad.stances[1].region[2] = 4242;
+  EXPECT_FALSE(to.solve(bad, 0, *sc.regions, *r));
+  EXPECT_EQ(r->status, SolveStatus::kBadInput);
+  EXPECT_NE(r->message.find("region id"), std::string::npos) << r->message;
+}
+
+TEST(SwingToSplines, SwingSplineIsAtRestAtItsEndsAndApex) {
+  const Eigen::Vector3d a(0, 0, 0.02), b(0.1, 0.02, 0.05);
+  EXPECT_LT((swing_spline(a, b, 0.08, 0.0) - a).norm(), 1e-12);
+  EXPECT_LT((swing_spline(a, b, 0.08, 1.0) - b).norm(), 1e-12);
+  EXPECT_NEAR(swing_spline(a, b, 0.08, 0.5).z(), 0.13, 1e-12);
+  const double e = 1e-6;
+  EXPECT_LT((swing_spline(a, b, 0.08, e) - a).norm() / e, 1e-4);
+  EXPECT_LT((swing_spline(a, b, 0.08, 1.0) - swing_spline(a, b, 0.08, 1.0 - e)).norm() / e, 1e-4);
+}
+
+TEST(SwingToTerminal, TerminalWeightIsTheRiccatiFixedPoint) {
+  Robot rb("go2");
+  SwingToConfig cfg;
+  SwingTrajectoryOptimizer to(rb.srbd, cfg);
+  const StateMatrix& P = to.terminal_weight();
+  // Symmetric positive definite and at least the stage weight.
+  EXPECT_LT((P - P.transpose()).norm(), 1e-9 * P.norm());
+  Eigen::SelfAdjointEigenSolver<StateMatrix> es(P);
+  EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
+  for (int j = 0; j < kNx; ++j) EXPECT_GE(P(j, j), cfg.horizon / kKnots * cfg.Q[uz(j)] * (1 - 1e-9));
+}
+
+}  // namespace
+}  // namespace quadpips::planning::swing_to
