@@ -7,7 +7,7 @@ superpixels:
   accept_unknown_label: true   # keep unlabelled pixels: the stack runs no steppability task yet (the paper: false)
   default_ground: true         # never-observed pixels take the start floor (Sec. IV-D2)
   default_ground_depth: 0.337  # m below the camera at the first update (Go2 standing)
-  default_ground_radius: 0.3   # m around the start (its own stance; 1 m made regions over pits); 0 = everywhere (the paper)
+  default_ground_radius: 0.5   # m around the start: its own stance (1 m made regions over pits, 0.3 left the foothold search no start stance); 0 = everywhere (the paper)
   k_des: 175                   # desired superpixels (150 in the authors' simulation, 125 hardware)
   n_iter: 5                    # SLIC rounds
   w_n: 25                      # weight of d_n (normal deviation)

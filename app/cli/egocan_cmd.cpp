@@ -97,6 +97,8 @@ void add_egocan(CLI::App& app, int& exit_code) {
   view->add_option("--world", *world, "world: config/worlds/<robot>/<world>.yaml")->capture_default_str();
   view->add_option("--duration", *duration, "seconds of simulated time before the snapshot")->capture_default_str();
   view->add_option("--out", *out, "output folder")->capture_default_str();
+  auto stand = std::make_shared<bool>(false);
+  view->add_flag("--stand", *stand, "stand still (default: the MPC walks toward the world's goal, trotting at 0.5 m/s)");
   view->add_option("--config-dir", *config_dir, "the config folder")->capture_default_str();
   view->callback([=, &exit_code] {
     StackConfig c;
@@ -106,7 +108,10 @@ void add_egocan(CLI::App& app, int& exit_code) {
     c.hal = "sim";
     c.mode = "deterministic";
     c.duration_s = *duration;
-    for (const auto& f : {c.robot_yaml, c.world_yaml, c.perception_yaml}) {
+    c.walking = !*stand;
+    c.gaits_yaml = *config_dir + "/gaits.yaml";
+    c.walk_on_regions = false;  // no regions chain here: blind footholds
+    for (const auto& f : {c.robot_yaml, c.world_yaml, c.perception_yaml, c.gaits_yaml}) {
       if (!std::filesystem::exists(f)) {
         std::fprintf(stderr, "quadpips egocan view: %s: no such file (--robot, --world, --config-dir)\n", f.c_str());
         exit_code = 1;

@@ -19,6 +19,7 @@
 #include "control/gait/gait.hpp"
 #include "control/model/model.hpp"
 #include "control/monitor/monitor.hpp"
+#include "control/standup/standup.hpp"
 #include "control/mpc/mpc.hpp"
 #include "control/mpc/wbc_reference.hpp"
 #include "control/wbc/wbc.hpp"
@@ -89,28 +90,16 @@ struct EstimatorTask final : Task {
   const robot::RobotDescription& robot;
   bool ground_truth_mode;
   control::StateEstimator kf;
+  control::LegOdometry odometry;  // contact points of the stance feet, from the rigid-body model
   msg::SensorSnapshot snap{};
   msg::GroundTruth gt{};
   msg::BaseState out{};
   msg::ControlStatus status{};
   control::EstimatorInput in{};
   std::uint64_t last_seq = UINT64_MAX;
-  EstimatorTask(Channels& c, const robot::RobotDescription& r, bool gt_mode, const control::EstimatorConfig& cfg)
-      : ch(c), robot(r), ground_truth_mode(gt_mode), kf(cfg) {}
-
-  // Foot positions and velocities in the base frame from the leg kinematics; the velocity by a
-  // forward difference along dq (the rigid-body model's Jacobians replace this when it lands).
-  void kinematics(const msg::SensorSnapshot& s) {
-    const auto p = robot.foot_positions(s.q);
-    std::array<double, msg::kJoints> q2 = s.q;
-    constexpr double h = 1e-6;
-    for (std::size_t j = 0; j < msg::kJoints; ++j) q2[j] += h * s.dq[j];
-    const auto p2 = robot.foot_positions(q2);
-    for (std::size_t i = 0; i < msg::kLegs; ++i) {
-      in.foot_in_base[i] = p[i];
-      in.foot_vel_in_base[i] = (p2[i] - p[i]) / h;
-    }
-  }
+  EstimatorTask(Channels& c, const robot::RobotDescription& r, const model::RigidBodyModel& m, bool gt_mode,
+                const control::EstimatorConfig& cfg)
+      : ch(c), robot(r), ground_truth_mode(gt_mode), kf(cfg), odometry(m, r.foot_radius) {}
 
   void step(const TaskContext& c) override {
     if (ch.snapshot.read(c.read_same_group, snap) == kNoLabel || snap.seq == last_seq) return;
@@ -127,7 +116,7 @@ struct EstimatorTask final : Task {
       if (ch.ground_truth.read(c.read_same_group, gt) == kNoLabel) return;
       control::StateEstimator::from_ground_truth(gt, in, out);
     } else {
-      kinematics(snap);
+      odometry.compute(in);
       kf.step(in, out);
     }
     ch.base_state.write(out, c.publish_now);
@@ -162,88 +151,49 @@ struct MonitorTask final : Task {
   }
 };
 
-// The `wbc` row: stand up in joint space (PD from the measured posture to the nominal one over
-// 1.5 s: from lying on hardware, a no-op in a simulation that starts standing), then balance
-// with the hierarchical whole-body controller: holding the stance, base at the nominal height
-// over where it stood up, until the MPC publishes a solution, then tracking x*, u* (Sec. VII-B).
+// The `wbc` row: stand up in joint space (control/standup: from lying on hardware, skipped in a
+// simulation that starts standing), then balance with the hierarchical whole-body controller:
+// holding the stance until the MPC publishes a solution, then tracking its x*, u* (Sec. VII-B).
 struct WbcTask final : Task {
   Channels& ch;
-  const robot::RobotDescription& robot;
   control::WholeBodyController wbc;
+  control::StandUp stand_up;
   control::mpc::SrbdModel srbd;
-  control::WbcReference stance{};  // the stand-still reference
   control::WbcReference ref{};
   msg::BaseState state{};
   msg::MpcSolution solution{};
   msg::ControlStatus status{};
   msg::JointCommand cmd{};
-  std::uint64_t tracked = 0;  // ticks on the MPC's reference
-  msg::Joints start{};
   model::ConfigVector q = model::ConfigVector::Zero();
   model::VelocityVector v = model::VelocityVector::Zero();
-  TimeNs t0 = -1;
-  bool balancing = false;
-  std::uint64_t failures = 0;
-  static constexpr double kStandUpTime = 1.5;
+  std::uint64_t tracked = 0;   // ticks on the MPC's reference
+  std::uint64_t mpc_failures = 0;
   WbcTask(Channels& c, const robot::RobotDescription& r, const model::RigidBodyModel& m, const control::WbcConfig& cfg)
-      : ch(c), robot(r), wbc(m, cfg), srbd(control::mpc::SrbdModel::build(m, r)) {
-    for (std::size_t j = 0; j < msg::kJoints; ++j) stance.joint_position[j] = r.nominal_joints[j];
-    const double weight = m.total_mass() * 9.81 / static_cast<double>(msg::kLegs);
-    for (auto& f : stance.contact_force) f = Eigen::Vector3d(0, 0, weight);
-  }
-  void stand_up(const TaskContext& c) {
-    const double s = std::min(1.0, to_seconds(c.t_release - t0) / kStandUpTime);
-    const double blend = s * s * (3.0 - 2.0 * s);  // smoothstep: zero velocity at both ends
-    cmd.mode = msg::CommandMode::kActive;
-    for (std::size_t j = 0; j < msg::kJoints; ++j) {
-      cmd.q[j] = start[j] + blend * (robot.nominal_joints[j] - start[j]);
-      cmd.dq[j] = 0.0;
-      cmd.kp[j] = robot.kp[j % msg::kJointsPerLeg];
-      cmd.kd[j] = robot.kd[j % msg::kJointsPerLeg];
-      cmd.tau_ff[j] = 0.0;
-    }
-    if (s >= 1.0 && state.world_T_base.translation[2] > 0.8 * robot.nominal_base_height) {
-      balancing = true;
-      stance.base_position = Eigen::Vector3d(state.world_T_base.translation[0], state.world_T_base.translation[1],
-                                             robot.nominal_base_height);
-      const auto& r = state.world_T_base.rotation;
-      const double yaw = math::yaw_of(Eigen::Quaterniond(r[0], r[1], r[2], r[3]));
-      stance.base_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-    }
-  }
+      : ch(c), wbc(m, cfg), stand_up(m, r, control::StandUpConfig{}, wbc), srbd(control::mpc::SrbdModel::build(m, r)) {}
+  bool balancing() const { return stand_up.balancing(); }
+  std::uint64_t failures() const { return stand_up.wbc_failures() + mpc_failures; }
   void step(const TaskContext& c) override {
     if (ch.base_state.read(c.read_same_group, state) == kNoLabel || !state.valid) return;
-    if (t0 < 0) {
-      t0 = c.t_release;
-      start = state.q;
-      // Already standing (a simulated trial starts settled): balance at once.
-      if (state.world_T_base.translation[2] > 0.9 * robot.nominal_base_height) t0 -= from_seconds(kStandUpTime);
-    }
-    if (!balancing) {
-      stand_up(c);
-    } else {
-      const bool mpc = ch.mpc_solution.read(c.read, solution) != kNoLabel &&
-                       control::mpc::sample_wbc_reference(srbd, solution, to_seconds(state.t_sample), ref);
-      if (!mpc) ref = stance;
-      tracked += mpc ? 1 : 0;
+    const bool mpc = stand_up.balancing() && ch.mpc_solution.read(c.read, solution) != kNoLabel &&
+                     control::mpc::sample_wbc_reference(srbd, solution, to_seconds(state.t_sample), ref);
+    if (mpc) {
+      ++tracked;
       control::state_to_model(state, q, v);
-      const control::WbcOutput& out = wbc.step(q, v, ref);
-      if (out.status == control::WbcStatus::kFailed) ++failures;
-      wbc.command(ref, cmd);
-      // The drives' viscous damping and Coulomb friction (robot YAML), which the rigid-body model
-      // behind the WBC leaves out, compensated along the planned joint rates: without it swing
-      // feet lag their targets by centimetres.
-      for (std::size_t j = 0; j < msg::kJoints; ++j) {
-        const double dq = ref.joint_velocity[j];
-        cmd.tau_ff[j] += robot.joint_damping * dq + robot.joint_friction * std::tanh(dq / 0.05);
+      if (wbc.step(q, v, ref).status == control::WbcStatus::kFailed) ++mpc_failures;
+      wbc.command(ref, cmd);  // with the drives' damping and friction fed forward (WbcConfig)
+    } else {
+      if (tracked > 0) {  // the MPC went quiet: hold the stance where the robot now stands
+        stand_up.reference().base_position.x() = state.world_T_base.translation[0];
+        stand_up.reference().base_position.y() = state.world_T_base.translation[1];
       }
+      stand_up.step(state, cmd);
     }
     cmd.t_sample = state.t_sample;
     ch.joint_command.write(cmd, c.publish_now);
     status.t_sample = state.t_sample;
-    status.balancing = balancing;
-    status.contact = balancing ? ref.contact : msg::ControlStatus{}.contact;
-    status.wbc_failures = failures;
+    status.balancing = stand_up.balancing();
+    status.contact = mpc ? ref.contact : msg::ControlStatus{}.contact;
+    status.wbc_failures = failures();
     ch.control_status.write(status, c.publish_now);
   }
 };
@@ -609,18 +559,20 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
 #endif
   }
   hal::Hal& io = *outer;
-  control::EstimatorConfig ec;
-  ec.ground_height = s.robot.foot_radius;  // foot centres stand one radius above the floor
-  s.hal_read = std::make_unique<HalReadTask>(io, *s.ch);
-  s.estimator = std::make_unique<EstimatorTask>(*s.ch, s.robot, cfg.estimator == "ground_truth", ec);
-  s.monitor = std::make_unique<MonitorTask>(*s.ch, monitor_config(s.robot, false));
   model::ModelSpec spec;
   spec.urdf = s.robot.urdf_xml;
   for (std::size_t j = 0; j < msg::kJoints; ++j) spec.joints[j] = s.robot.joint_names[j];
   for (std::size_t i = 0; i < msg::kLegs; ++i) spec.feet[i] = s.robot.foot_links[i];
   s.model = std::make_unique<model::RigidBodyModel>(spec);
+  control::EstimatorConfig ec;
+  ec.ground_height = 0.0;  // the terrain under the start: the leg odometry gives contact points
+  s.hal_read = std::make_unique<HalReadTask>(io, *s.ch);
+  s.estimator = std::make_unique<EstimatorTask>(*s.ch, s.robot, *s.model, cfg.estimator == "ground_truth", ec);
+  s.monitor = std::make_unique<MonitorTask>(*s.ch, monitor_config(s.robot, false));
   control::WbcConfig wc;
   for (std::size_t j = 0; j < msg::kJoints; ++j) wc.torque_limit[j] = s.robot.limits[j].tau_max;
+  wc.joint_damping = s.robot.joint_damping;  // the drives' losses, fed forward (robot YAML)
+  wc.joint_friction = s.robot.joint_friction;
   s.wbc = std::make_unique<WbcTask>(*s.ch, s.robot, *s.model, wc);
   if (cfg.walking) {
     s.mpc = std::make_unique<MpcTask>(*s.ch, *s.model, s.robot, control::load_gait(cfg.gaits_yaml, cfg.gait),
@@ -728,7 +680,7 @@ StackReport Stack::report() const {
   o << "camera task: frames published " << s.camera->seq << ", pool exhausted " << s.camera->dropped << "\n";
   const auto& mon = s.monitor->monitor;
   if (s.faults) o << "fault injection: " << s.faults->injected() << " corrupted or withheld readings\n";
-  o << "wbc: failed solves " << s.wbc->failures << (s.wbc->balancing ? "" : " (still standing up)") << ", ticks on the MPC's reference "
+  o << "wbc: failed solves " << s.wbc->failures() << (s.wbc->balancing() ? "" : " (still standing up)") << ", ticks on the MPC's reference "
     << s.wbc->tracked << "\n";
   if (s.mpc) {
     r.mpc_updates = s.mpc->updates;
