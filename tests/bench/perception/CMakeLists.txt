@@ -4,3 +4,8 @@ quadpips_bench(NAME bench_perception_normals SOURCES normals_bench.cpp
 quadpips_bench(NAME bench_perception_egocan SOURCES egocan_bench.cpp
   DEPS quadpips_perception_egocan quadpips_test_depth_scene)
 quadpips_add_room(regions)
+quadpips_bench(NAME bench_perception_steppability SOURCES steppability_bench.cpp
+  DEPS quadpips_perception_steppability_gen)
+if(TARGET bench_perception_steppability)
+  target_compile_definitions(bench_perception_steppability PRIVATE QUADPIPS_STEPP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
