@@ -72,7 +72,7 @@ std::string expected_found(const std::string& what, const std::string& expected,
 bool payload_ok(RecordType t, const std::byte* p, std::uint32_t size, std::string& expected) {
   switch (t) {
     case RecordType::kSync:
-      expected = "0";
+      expected = std::to_string(0);  // not = "0": GCC 12 -O3 false -Wrestrict in string assignment
       return size == 0;
     case RecordType::kSensors:
       expected = std::to_string(sizeof(msg::SensorSnapshot));
