@@ -18,6 +18,7 @@
 #include "common/math/se3.hpp"
 #include "control/gait/gait.hpp"
 #include "control/model/model.hpp"
+#include "control/model/robot_model.hpp"
 #include "control/monitor/monitor.hpp"
 #include "control/standup/standup.hpp"
 #include "control/mpc/mpc.hpp"
@@ -87,7 +88,6 @@ struct HalReadTask final : Task {
 
 struct EstimatorTask final : Task {
   Channels& ch;
-  const robot::RobotDescription& robot;
   bool ground_truth_mode;
   control::StateEstimator kf;
   control::LegOdometry odometry;  // contact points of the stance feet, from the rigid-body model
@@ -99,7 +99,7 @@ struct EstimatorTask final : Task {
   std::uint64_t last_seq = UINT64_MAX;
   EstimatorTask(Channels& c, const robot::RobotDescription& r, const model::RigidBodyModel& m, bool gt_mode,
                 const control::EstimatorConfig& cfg)
-      : ch(c), robot(r), ground_truth_mode(gt_mode), kf(cfg), odometry(m, r.foot_radius) {}
+      : ch(c), ground_truth_mode(gt_mode), kf(cfg), odometry(m, r.foot_radius) {}
 
   void step(const TaskContext& c) override {
     if (ch.snapshot.read(c.read_same_group, snap) == kNoLabel || snap.seq == last_seq) return;
@@ -559,11 +559,7 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
 #endif
   }
   hal::Hal& io = *outer;
-  model::ModelSpec spec;
-  spec.urdf = s.robot.urdf_xml;
-  for (std::size_t j = 0; j < msg::kJoints; ++j) spec.joints[j] = s.robot.joint_names[j];
-  for (std::size_t i = 0; i < msg::kLegs; ++i) spec.feet[i] = s.robot.foot_links[i];
-  s.model = std::make_unique<model::RigidBodyModel>(spec);
+  s.model = std::make_unique<model::RigidBodyModel>(model::model_spec(s.robot));
   control::EstimatorConfig ec;
   ec.ground_height = 0.0;  // the terrain under the start: the leg odometry gives contact points
   s.hal_read = std::make_unique<HalReadTask>(io, *s.ch);

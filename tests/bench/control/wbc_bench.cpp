@@ -9,6 +9,7 @@
 
 #include "common/robot/robot_description.hpp"
 #include "control/estimator/estimator.hpp"
+#include "control/model/robot_model.hpp"
 #include "control/wbc/wbc.hpp"
 
 namespace quadpips::control {
@@ -26,11 +27,7 @@ struct Standing {
   model::VelocityVector v = model::VelocityVector::Zero();
   WbcReference ref;
   explicit Standing(const std::string& yaml) : robot(robot::load_robot(yaml)) {
-    model::ModelSpec spec;
-    spec.urdf = robot.urdf_xml;
-    for (std::size_t j = 0; j < msg::kJoints; ++j) spec.joints[j] = robot.joint_names[j];
-    for (std::size_t i = 0; i < msg::kLegs; ++i) spec.feet[i] = robot.foot_links[i];
-    model = std::make_unique<model::RigidBodyModel>(spec);
+    model = std::make_unique<model::RigidBodyModel>(model::model_spec(robot));
     q(2) = robot.nominal_base_height;
     q(3) = 1.0;
     for (int j = 0; j < 12; ++j) q(7 + j) = robot.nominal_joints[static_cast<std::size_t>(j)];

@@ -8,6 +8,7 @@
 #include "common/robot/robot_description.hpp"
 #include "control/gait/gait.hpp"
 #include "control/model/model.hpp"
+#include "control/model/robot_model.hpp"
 #include "control/mpc/mpc.hpp"
 
 namespace quadpips::control::mpc::testing {
@@ -23,11 +24,7 @@ struct RobotSetup {
 
   explicit RobotSetup(const std::string& name) {
     robot = robot::load_robot(source_path("config/robots/" + name + ".yaml"));
-    model::ModelSpec spec;
-    spec.urdf = robot.urdf_xml;
-    for (std::size_t j = 0; j < msg::kJoints; ++j) spec.joints[j] = robot.joint_names[j];
-    for (std::size_t i = 0; i < msg::kLegs; ++i) spec.feet[i] = robot.foot_links[i];
-    model = std::make_unique<model::RigidBodyModel>(spec);
+    model = std::make_unique<model::RigidBodyModel>(model::model_spec(robot));
   }
 
   // Standing at the nominal posture and height, at rest, at time t.

@@ -16,6 +16,7 @@
 #include "control/estimator/estimator.hpp"
 #include "control/gait/gait.hpp"
 #include "control/model/model.hpp"
+#include "control/model/robot_model.hpp"
 #include "control/mpc/mpc.hpp"
 #include "control/standup/standup.hpp"
 #include "control/wbc/wbc.hpp"
@@ -47,11 +48,7 @@ class SimRig {
  public:
   explicit SimRig(const SimRigOptions& o) : opt(o) {
     robot = robot::load_robot(source_path("config/robots/" + o.robot + ".yaml"));
-    model::ModelSpec spec;
-    spec.urdf = robot.urdf_xml;
-    for (std::size_t j = 0; j < msg::kJoints; ++j) spec.joints[j] = robot.joint_names[j];
-    for (std::size_t i = 0; i < msg::kLegs; ++i) spec.feet[i] = robot.foot_links[i];
-    model = std::make_unique<model::RigidBodyModel>(spec);
+    model = std::make_unique<model::RigidBodyModel>(model::model_spec(robot));
     sim::SimOptions so;
     so.noise = o.noise;
     so.seed = o.seed;

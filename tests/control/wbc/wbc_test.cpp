@@ -9,6 +9,7 @@
 
 #include "common/math/se3.hpp"
 #include "common/robot/robot_description.hpp"
+#include "control/model/robot_model.hpp"
 #include "common/testing/alloc_counter.hpp"
 #include "sim_stub/simulator.hpp"
 
@@ -33,11 +34,7 @@ struct Rig {
 
   explicit Rig(const std::string& name, bool hierarchical = true) {
     robot = robot::load_robot(src("config/robots/" + name + ".yaml"));
-    model::ModelSpec spec;
-    spec.urdf = robot.urdf_xml;
-    for (std::size_t j = 0; j < msg::kJoints; ++j) spec.joints[j] = robot.joint_names[j];
-    for (std::size_t i = 0; i < msg::kLegs; ++i) spec.feet[i] = robot.foot_links[i];
-    model = std::make_unique<model::RigidBodyModel>(spec);
+    model = std::make_unique<model::RigidBodyModel>(model::model_spec(robot));
     sim::SimOptions opt;
     opt.noise = false;
     sim = sim::Simulator::from_files(src("config/robots/" + name + ".yaml"), src("config/worlds/" + name + "/flat.yaml"), opt);
