@@ -9,7 +9,7 @@ namespace quadpips::cli {
 StackConfig load_stack_config(const std::string& path) {
   using config::Node;
   const Node root = Node::load_file(path);
-  root.expect_only({"robot", "world", "hal", "executive", "estimator", "seed", "report_dir", "faults", "go2", "can", "camera_rate_hz", "perception", "regions", "planning", "walking", "record"});
+  root.expect_only({"robot", "world", "hal", "executive", "estimator", "seed", "report_dir", "faults", "go2", "can", "camera_rate_hz", "perception", "regions", "region_source", "planning", "walking", "record"});
   StackConfig c;
   c.file = path;
   c.robot_yaml = config::resolve_path(root, root.get_string("robot"));
@@ -41,7 +41,7 @@ StackConfig load_stack_config(const std::string& path) {
     }
   }
   if (auto w = root.find("walking")) {
-    w->expect_only({"gaits", "gait", "speed", "regions"});
+    w->expect_only({"gaits", "gait", "speed", "regions", "reference", "transitions", "plan_gait"});
     c.walking = true;
     c.gaits_yaml = config::resolve_path(*w, w->get_string_or("gaits", "gaits.yaml"));
     if (!std::filesystem::exists(c.gaits_yaml)) {
@@ -52,6 +52,16 @@ StackConfig load_stack_config(const std::string& path) {
     c.gait = w->get_string_or("gait", "trot");
     c.walk_speed = w->get_double_or("speed", 0.5, 0.0, 1.5);
     c.walk_on_regions = w->get_bool_or("regions", true);
+    c.walk_reference = w->get_enum_or("reference", "twist", {"twist", "swing_to"});
+    c.swing_to_transitions = static_cast<int>(w->get_int_or("transitions", 4, 1, 5));
+    if (w->find("plan_gait")) c.plan_gait = w->get_enum("plan_gait", {"standing_trot", "trot", "static_walk"});
+    if (c.walk_reference == "swing_to" && c.planning_yaml.empty()) {
+      w->at("reference").fail("swing_to needs the foothold planner: give the `planning` key");
+    }
+  }
+  c.region_source = root.get_enum_or("region_source", "perception", {"perception", "world"});
+  if (c.region_source == "world" && c.hal != "sim") {
+    root.at("region_source").fail("world needs the sim backend (hardware has no exact geometry)");
   }
   c.go2 = root.find("go2");
   c.can = root.find("can");

@@ -23,12 +23,20 @@ struct StackConfig {
   std::string perception_yaml;  // egocan settings ("" = the perception chain is not run)
   std::string regions_yaml;     // superpixels + convex regions settings
   std::string planning_yaml;    // torso and foothold search settings
+  // Where the planners' regions come from: perception (egocan -> superpixels -> regions) or
+  // world (sim only: the world's exact geometry, sim_stub/terrain_regions.hpp).
+  std::string region_source = "perception";
   // walking: (absent: the robot stands) the MPC walks it to the goal with this gait.
   bool walking = false;
   std::string gaits_yaml;       // resolved path of the gaits file
   std::string gait = "trot";    // its gait
   double walk_speed = 0.5;      // m/s toward the goal
   bool walk_on_regions = true;  // footholds snapped to the perceived planar regions
+  // twist: the MPC walks on an operator twist toward the goal, choosing its own footholds;
+  // swing_to: the foothold planner's stances, through the swing TO, are the MPC's reference.
+  std::string walk_reference = "twist";
+  int swing_to_transitions = 4;  // stance transitions per swing-TO reference (swing_to)
+  std::string plan_gait;         // the foothold planner's swing-set cycle ("": planning.yaml's)
   std::string report_dir;    // where run writes its report ("" = none)
   std::string record_path;   // record: the HAL traffic into this .qlog ("" = no recording)
   std::string replay_log;    // hal: replay, the log it serves (set by `quadpips replay`)

@@ -30,10 +30,13 @@
 #include "perception/superpixels/superpixels.hpp"
 #include "perception/egocan/egocan.hpp"
 #include "planning/foothold_search/foothold_search.hpp"
+#include "planning/reference/reference.hpp"
+#include "planning/swing_to/swing_to.hpp"
 #include "planning/torso_search/torso_search.hpp"
 #include "hal/fault/fault_hal.hpp"
 #ifdef QUADPIPS_HAVE_SIM
 #include "hal/sim/sim_hal.hpp"
+#include "sim_stub/terrain_regions.hpp"
 #include "sim_stub/world.hpp"
 #endif
 #ifdef QUADPIPS_HAVE_LOG
@@ -70,6 +73,9 @@ struct Channels {
   LetChannel<msg::GoalCommand> goal;
   LetChannel<msg::TorsoPath> torso_path;
   LetChannel<msg::FootholdPlan> foothold_plan;
+  LetChannel<msg::PlanarRegions> plan_regions;  // the regions foothold_plan was made on (its ids)
+  LetChannel<msg::ReferenceTrajectory> reference;
+  LetChannel<msg::ReplanRequest> replan;
   LetChannel<msg::MpcSolution> mpc_solution;
   LetChannel<msg::ControlStatus> control_status;
 };
@@ -220,9 +226,43 @@ struct MpcTask final : Task {
   std::uint64_t updates = 0;
   double cost = 0.0, violation = 0.0;  // of the last update
   msg::TwistCommand twist{};
+  // walking.reference: swing_to: the swing TO's reference (x_ref, u_ref and its contact
+  // schedule) replaces the operator twist; until the first one, and after a dropped one, the
+  // robot stands (zero twist, all feet down).
+  bool follow_reference = false;
+  std::unique_ptr<msg::ReferenceTrajectory> reference = std::make_unique<msg::ReferenceTrajectory>();
+  TimeNs reference_t = -1;
+  bool on_reference = false;
+  std::uint64_t references = 0;
+  control::ContactSequence sequence{};
   MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::Gait& g,
-          double v, bool use_regions)
-      : ch(c), mpc(m, r, control::mpc::MpcConfig{}), gait_spec(g), gait(g, 0.0), speed(v), on_regions(use_regions) {}
+          double v, bool use_regions, bool use_reference)
+      : ch(c), mpc(m, r, control::mpc::MpcConfig{}), gait_spec(g), gait(g, 0.0), speed(v), on_regions(use_regions),
+        follow_reference(use_reference) {}
+
+  void stand_from(double t) {
+    sequence.count = 1;
+    sequence.start[0] = t;
+    sequence.contact[0] = {true, true, true, true};
+    gait.set_sequence(sequence);
+  }
+  // A new reference from the swing_to row: track it; an invalid one (tipping): stand. True while
+  // the MPC is on a reference (the last one stays, its final knot held, until a newer one).
+  bool take_reference(const TaskContext& c, double t) {
+    if (ch.reference.read(c.read, *reference) != kNoLabel && reference->t_sample != reference_t) {
+      reference_t = reference->t_sample;
+      on_reference = reference->valid;
+      if (on_reference) {
+        ++references;
+        mpc.set_reference(*reference);
+        planning::reference::contact_sequence(*reference, sequence);
+        gait.set_sequence(sequence);
+      } else {
+        stand_from(t);
+      }
+    }
+    return on_reference;
+  }
 
   static double yaw_of(const msg::BaseState& s) {
     const auto& r = s.world_T_base.rotation;
@@ -255,13 +295,24 @@ struct MpcTask final : Task {
       ch.goal.read(c.read, goal);
       origin = Eigen::Vector2d(state.world_T_base.translation[0], state.world_T_base.translation[1]);
       heading = std::atan2(goal.y - origin.y(), goal.x - origin.x());
-      gait.set_gait(gait_spec, t);
+      if (follow_reference) {
+        stand_from(t);
+      } else {
+        gait.set_gait(gait_spec, t);
+      }
       walk_start = t;
     }
     ch.goal.read(c.read, goal);
     if (on_regions && ch.planar_regions.read(c.read, regions) != kNoLabel) mpc.set_regions(&regions);
-    operator_twist(t);
-    mpc.set_command(twist);
+    if (follow_reference) {
+      // set_command() would leave reference mode: only while there is no reference.
+      twist = msg::TwistCommand{};
+      twist.t_sample = state.t_sample;
+      if (!take_reference(c, t)) mpc.set_command(twist);
+    } else {
+      operator_twist(t);
+      mpc.set_command(twist);
+    }
     const msg::MpcSolution& sol = mpc.step(state, gait);
     ++updates;
     cost = mpc.report().cost;
@@ -445,6 +496,114 @@ struct FootholdSearchTask final : Task {
     last_status = plan.status;
     last_count = plan.count;
     ch.foothold_plan.write(plan, c.publish);
+    ch.plan_regions.write(regions, c.publish);  // the swing TO looks the plan's region ids up here
+  }
+};
+
+// region_source: world (simulation only): the world's exact geometry as planar regions, the
+// planners' input without perception (as the ground-truth estimator is for the state).
+struct WorldRegionsTask final : Task {
+  Channels& ch;
+  std::unique_ptr<msg::PlanarRegions> regions = std::make_unique<msg::PlanarRegions>();
+  explicit WorldRegionsTask(Channels& c) : ch(c) {}
+  void step(const TaskContext& c) override {
+    regions->t_sample = c.t_release;
+    ch.planar_regions.write(*regions, c.publish);
+  }
+};
+
+// The `swing_to` row (paper Sec. V-D, VI-A): while the robot stands (no reference yet, or the
+// last one completed), the newest foothold plan made since then becomes the MPC's reference:
+// its first `transitions` stance transitions, one Ipopt subproblem each, chained from the
+// measured state and assembled. Stop-and-go: each reference starts where the previous one left
+// the robot standing. A failed transition is never handed on: the converged ones before it are
+// (if any), and a ReplanRequest names the transition and Ipopt's status; with none converged
+// the robot keeps standing until a newer plan. Tipping off the reference drops it (the MPC holds
+// the stance). Ipopt allocates: this row is the planner's low-priority rate group.
+struct SwingToTask final : Task {
+  Channels& ch;
+  control::mpc::SrbdModel srbd;
+  planning::swing_to::SwingTrajectoryOptimizer to;
+  planning::reference::ReferenceConfig rcfg{};
+  planning::reference::ReplanMonitor monitor{rcfg};
+  std::size_t transitions;
+  std::vector<planning::swing_to::TransitionResult> results;
+  std::unique_ptr<msg::FootholdPlan> plan = std::make_unique<msg::FootholdPlan>();
+  std::unique_ptr<msg::PlanarRegions> regions = std::make_unique<msg::PlanarRegions>();
+  std::unique_ptr<msg::ReferenceTrajectory> ref = std::make_unique<msg::ReferenceTrajectory>();
+  msg::BaseState state{};
+  msg::ControlStatus status{};
+  bool active = false;
+  TimeNs ref_end = -1;  // state clock: the last reference's end (a plan must be newer)
+  std::uint64_t solves = 0, solved_transitions = 0, failed = 0, references = 0, tipping = 0, iterations = 0;
+  double solve_ms_total = 0.0, solve_ms_max = 0.0;
+  std::string last_failure;
+  SwingToTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, int n)
+      : ch(c), srbd(control::mpc::SrbdModel::build(m, r)), to(srbd, planning::swing_to::SwingToConfig{}),
+        transitions(static_cast<std::size_t>(n)), results(static_cast<std::size_t>(n)) {}
+
+  static double yaw_of(const msg::BaseState& s) {
+    const auto& q = s.world_T_base.rotation;
+    return math::yaw_of(Eigen::Quaterniond(q[0], q[1], q[2], q[3]));
+  }
+  void request(const TaskContext& c, msg::ReplanCause cause, std::uint32_t transition, std::int32_t ipopt) {
+    msg::ReplanRequest q;
+    q.t_sample = state.t_sample;
+    q.cause = cause;
+    q.transition = transition;
+    q.ipopt_status = ipopt;
+    ch.replan.write(q, c.publish);
+  }
+  void step(const TaskContext& c) override {
+    if (ch.base_state.read(c.read, state) == kNoLabel || !state.valid || ch.control_status.read(c.read, status) == kNoLabel ||
+        !status.balancing) {
+      return;
+    }
+    if (active) {
+      const msg::ReplanRequest q = monitor.check(*ref, state);
+      if (q.cause == msg::ReplanCause::kTipping) {
+        ++tipping;
+        active = false;
+        ref_end = state.t_sample;
+        ref->valid = false;
+        ref->t_sample = state.t_sample;
+        ch.reference.write(*ref, c.publish);
+        ch.replan.write(q, c.publish);
+        return;
+      }
+      if (q.cause != msg::ReplanCause::kReferenceCompleted) return;  // still on it
+      active = false;
+    }
+    if (ch.foothold_plan.read(c.read, *plan) == kNoLabel || ch.plan_regions.read(c.read, *regions) == kNoLabel) return;
+    if (plan->t_sample <= ref_end || plan->count < 2) return;  // made before the robot stood again, or no step
+    const std::size_t n = std::min<std::size_t>(plan->count - 1, transitions);
+    const planning::swing_to::StateVector x0 = srbd.state_from(state, yaw_of(state));
+    const std::size_t ok = to.solve_plan(*plan, 0, *regions, std::span(results.data(), n), true, &x0);
+    ++solves;
+    for (std::size_t i = 0; i < std::min(n, ok + 1); ++i) {
+      iterations += static_cast<std::uint64_t>(results[i].iterations);
+      solve_ms_total += results[i].solve_ms;
+      solve_ms_max = std::max(solve_ms_max, results[i].solve_ms);
+    }
+    solved_transitions += ok;
+    if (ok < n) {
+      ++failed;
+      last_failure = results[ok].message;
+      request(c, msg::ReplanCause::kSwingToFailed, results[ok].transition, results[ok].ipopt_status);
+    }
+    ref_end = plan->t_sample;  // the next plan must be newer than this one
+    if (ok == 0) return;
+    planning::reference::AssemblyReport rep;
+    if (!planning::reference::assemble(std::span<const planning::swing_to::TransitionResult>(results.data(), ok),
+                                       state.t_sample, rcfg, *ref, rep)) {
+      ++failed;
+      request(c, msg::ReplanCause::kSwingToFailed, rep.transition, rep.ipopt_status);
+      return;
+    }
+    ch.reference.write(*ref, c.publish);
+    ++references;
+    active = true;
+    ref_end = state.t_sample + from_seconds(ref->knots[ref->count - 1].t);
   }
 };
 
@@ -494,6 +653,8 @@ struct Stack::Impl {
   std::unique_ptr<RegionsTask> regions;
   std::unique_ptr<TorsoSearchTask> torso;
   std::unique_ptr<FootholdSearchTask> footholds;
+  std::unique_ptr<WorldRegionsTask> world_regions;
+  std::unique_ptr<SwingToTask> swing_to;
   bool ran = false;
 };
 
@@ -572,8 +733,12 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
   s.wbc = std::make_unique<WbcTask>(*s.ch, s.robot, *s.model, wc);
   if (cfg.walking) {
     s.mpc = std::make_unique<MpcTask>(*s.ch, *s.model, s.robot, control::load_gait(cfg.gaits_yaml, cfg.gait),
-                                      cfg.walk_speed, cfg.walk_on_regions);
+                                      cfg.walk_speed, cfg.walk_on_regions, cfg.walk_reference == "swing_to");
     s.ex.bind("mpc", s.mpc.get());
+    if (cfg.walk_reference == "swing_to") {
+      s.swing_to = std::make_unique<SwingToTask>(*s.ch, *s.model, s.robot, cfg.swing_to_transitions);
+      s.ex.bind("swing_to", s.swing_to.get());
+    }
   }
   s.hal_write = std::make_unique<HalWriteTask>(io, *s.ch);
   s.camera = std::make_unique<CameraReadTask>(io, *s.ch, *s.depth_pool);
@@ -595,11 +760,23 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     s.egocan->propagate.e = s.egocan->insert.e = s.egocan.get();
     s.ex.bind("egocan_propagate", &s.egocan->propagate);
     s.ex.bind("egocan_insert", &s.egocan->insert);
-    if (!cfg.regions_yaml.empty()) {
+    if (!cfg.regions_yaml.empty() && cfg.region_source == "perception") {
       s.regions = std::make_unique<RegionsTask>(*s.ch, s.egocan->floor_pool, perception::load_region_settings(cfg.regions_yaml));
       s.ex.bind("regions", s.regions.get());
     }
   }
+#ifdef QUADPIPS_HAVE_SIM
+  if (cfg.region_source == "world" && s.sim != nullptr) {
+    s.world_regions = std::make_unique<WorldRegionsTask>(*s.ch);
+    const sim::TerrainRegionReport tr = sim::terrain_regions(s.sim->simulator().world(), s.sim->simulator().terrain(),
+                                                             sim::TerrainRegionOptions{}, *s.world_regions->regions);
+    if (tr.overflow > 0) {
+      throw std::runtime_error(cfg.world_yaml + ": region_source world: the world gives more than " +
+                               std::to_string(msg::kMaxRegions) + " planar regions");
+    }
+    s.ex.bind("regions", s.world_regions.get());
+  }
+#endif
   if (!cfg.planning_yaml.empty()) {
     auto tp = planning::TorsoSearchParams::load(cfg.planning_yaml, s.robot.name);
     auto fp = planning::FootholdSearchParams::load(cfg.planning_yaml, s.robot.name);
@@ -607,6 +784,9 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
       tp.max_time_ms = 0;
       fp.max_time_ms = 0;
     }
+    if (cfg.plan_gait == "standing_trot") fp.gait = planning::Gait::kStandingTrot;
+    if (cfg.plan_gait == "trot") fp.gait = planning::Gait::kTrot;
+    if (cfg.plan_gait == "static_walk") fp.gait = planning::Gait::kStaticWalk;
     s.torso = std::make_unique<TorsoSearchTask>(*s.ch, tp);
     s.footholds = std::make_unique<FootholdSearchTask>(*s.ch, fp);
     s.ex.bind("torso_search", s.torso.get());
@@ -697,6 +877,19 @@ StackReport Stack::report() const {
     r.regions = s.regions->regions.count;
     o << "regions: " << s.regions->regions.count << " planar regions in the last update\n";
   }
+  if (s.world_regions) o << "regions: " << s.world_regions->regions->count << " from the world's geometry\n";
+  if (s.swing_to) {
+    const SwingToTask& w = *s.swing_to;
+    r.references = w.references;
+    r.swing_to_failures = w.failed;
+    const std::uint64_t solved = std::max<std::uint64_t>(1, w.solved_transitions);
+    o << "swing_to: " << w.references << " references from " << w.solves << " plans, " << w.solved_transitions
+      << " transitions converged, " << w.failed << " failed, " << w.tipping << " dropped for tipping; Ipopt "
+      << static_cast<double>(w.iterations) / static_cast<double>(solved) << " iterations and "
+      << w.solve_ms_total / static_cast<double>(solved) << " ms per transition (max " << w.solve_ms_max << " ms)\n";
+    if (!w.last_failure.empty()) o << "  last failure: " << w.last_failure << "\n";
+  }
+  if (s.mpc && s.mpc->follow_reference) o << "mpc: references taken " << s.mpc->references << "\n";
   if (s.footholds) {
     r.foothold_plans = s.footholds->plans;
     r.last_plan_stances = s.footholds->last_count;

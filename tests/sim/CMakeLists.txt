@@ -16,3 +16,4 @@ add_test(NAME sim_render_cli_bad_world COMMAND quadpips sim render --robot go2
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(sim_render_cli_bad_world PROPERTIES LABELS sim TIMEOUT 60
   PASS_REGULAR_EXPRESSION "^quadpips sim render: [^\n]*malformed_world.yaml:7: key .geoms\\[0\\].colour.: unknown key[^\n]*\n$")
+quadpips_test(NAME sim_terrain_regions_test SOURCES terrain_regions_test.cpp DEPS quadpips_sim_stub LABELS sim)

@@ -4,3 +4,7 @@ if(TARGET quadpips_hal_sim)
   # Its real-time case needs the cores to itself to keep a 1 kHz schedule.
   set_tests_properties(app_stack_test PROPERTIES RUN_SERIAL TRUE)
 endif()
+# The swing-TO walk (walking.reference: swing_to) on the ramped stepping stones.
+if(TARGET quadpips_hal_sim)
+  quadpips_test(NAME app_stack_swing_to_test SOURCES stack_swing_to_test.cpp DEPS quadpips_stack LABELS stack swing_to sim TIMEOUT 600)
+endif()
