@@ -11,7 +11,7 @@ quadpips_target_defaults(quadpips_stack)
 target_include_directories(quadpips_stack PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadpips_stack PUBLIC quadpips_executive quadpips_hal quadpips_hal_fault quadpips_robot
   quadpips_control_estimator quadpips_control_monitor quadpips_control_wbc quadpips_control_standup quadpips_control_mpc quadpips_control_gait quadpips_control_model
-  quadpips_perception_egocan quadpips_perception_superpixels quadpips_perception_regions
+  quadpips_perception_egocan quadpips_perception_steppability quadpips_perception_superpixels quadpips_perception_regions
   quadpips_planning_torso_search quadpips_planning_foothold_search quadpips_planning_swing_to quadpips_planning_reference)
 # Backends that have landed are linked in; the stack config picks one (`hal:`).
 foreach(backend sim go2 can log)

@@ -11,6 +11,8 @@ egocan:
   same_surface: 0.03           # relative key difference that counts as one surface (splat)
   newest_wins: true            # a new frame's point replaces older content of its pixel
   reference_floor_depth: 0.34  # m below the camera for empty floor pixels until measured
+  label_tolerance: 0.03        # relative depth agreement of a stored point with a labelled frame
+  label_max_age_s: 0.5         # s, labels of an older frame are not applied
   propagate_rate_hz: 200       # Hz, >= 150 (the executive's egocan_propagate: 5 ms)
   depth_conditioning:
     min_range: 0.1             # m
@@ -20,3 +22,12 @@ egocan:
   normals:
     radius: 2                  # 0 = the paper's forward differences; r: (2r+1)^2 window
     max_jump: 0.05             # relative depth jump between neighbours that is a discontinuity
+
+# The steppability task (5 Hz, low priority): conditioning + the network on the newest depth frame;
+# its labels go to the egocan with that frame's pose (egocan.label_*).
+steppability:
+  model: ../modules/perception/steppability/model/steppability.onnx  # relative to this file
+  input_width: 160             # px, the model's input (raw frames: this times a power of two)
+  input_height: 120            # px
+  threads: 1                   # OpenCV DNN threads of the task
+  max_age_s: 0.5               # s, an older newest frame is not labelled

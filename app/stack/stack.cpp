@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/config/config.hpp"
 #include "common/frame_pool.hpp"
 #include "common/let_channel.hpp"
 #include "common/msg/messages.hpp"
@@ -29,6 +30,7 @@
 #include "perception/regions/regions.hpp"
 #include "perception/superpixels/superpixels.hpp"
 #include "perception/egocan/egocan.hpp"
+#include "perception/steppability/labeller.hpp"
 #include "planning/foothold_search/foothold_search.hpp"
 #include "planning/reference/reference.hpp"
 #include "planning/swing_to/swing_to.hpp"
@@ -69,6 +71,7 @@ struct Channels {
   LetChannel<msg::JointCommand> joint_command;
   LetChannel<msg::DepthFrame> depth_frame;
   LetChannel<msg::EgocanFloor> egocan_floor;
+  LetChannel<msg::StepLabels> step_labels;  // refs into the steppability task's StepLabelFrame pool
   LetChannel<msg::PlanarRegions> planar_regions;
   LetChannel<msg::GoalCommand> goal;
   LetChannel<msg::TorsoPath> torso_path;
@@ -417,18 +420,43 @@ struct EgocanTasks {
     }
   } propagate;
 
+  // Steppability labels (the steppability row, 5 Hz): placed with their own frame's pose, after
+  // this tick's frame so that its points get them too (set by the stack when that row runs).
+  FramePool<msg::StepLabelFrame>* label_pool = nullptr;
+  msg::StepLabels labels{};
+  TimeNs last_labels = -1;
+  std::uint64_t labels_applied = 0, labels_too_old = 0, labels_stale = 0;
+  bool apply_labels(const TaskContext& c) {
+    if (label_pool == nullptr || ch.step_labels.read(c.read, labels) == kNoLabel || labels.t_sample == last_labels) return false;
+    last_labels = labels.t_sample;
+    if (!label_pool->retain(labels.frame)) {
+      ++labels_stale;
+      return false;
+    }
+    const bool applied = pipeline.on_step_labels(*label_pool->get(labels.frame));
+    label_pool->release(labels.frame);
+    ++(applied ? labels_applied : labels_too_old);
+    return applied;
+  }
+
   struct Insert final : Task {
     EgocanTasks* e = nullptr;
     void step(const TaskContext& c) override {
-      if (e->ch.depth_frame.read(c.read, e->frame) == kNoLabel || e->frame.seq == e->last_seq) return;
-      e->last_seq = e->frame.seq;
-      if (!e->depth_pool.retain(e->frame.frame)) {  // recycled before we got to it
-        ++e->stale;
-        return;
+      const bool fresh_frame = e->ch.depth_frame.read(c.read, e->frame) != kNoLabel && e->frame.seq != e->last_seq;
+      bool changed = false;
+      if (fresh_frame) {
+        e->last_seq = e->frame.seq;
+        if (e->depth_pool.retain(e->frame.frame)) {
+          e->pipeline.on_depth_frame(*e->depth_pool.get(e->frame.frame));
+          e->depth_pool.release(e->frame.frame);
+          ++e->inserted;
+          changed = true;
+        } else {
+          ++e->stale;  // recycled before we got to it
+        }
       }
-      e->pipeline.on_depth_frame(*e->depth_pool.get(e->frame.frame));
-      e->depth_pool.release(e->frame.frame);
-      ++e->inserted;
+      changed = e->apply_labels(c) || changed;
+      if (!changed) return;
       const FrameRef out = e->floor_pool.acquire();
       if (!out.valid()) return;
       e->pipeline.publish_floor(*e->floor_pool.get(out));
@@ -457,6 +485,45 @@ struct RegionsTask final : Task {
     floor_pool.release(floor.frame);
     convex.convexify(superpixels, regions);
     ch.planar_regions.write(regions, c.publish);
+  }
+};
+
+// The `steppability` row (paper Sec. IV-B: inference in its own thread at 5 Hz): the newest
+// depth frame, copied out of the camera's pool at once (its slots recycle within ~100 ms),
+// conditioned and labelled by the network; the labelled frame goes to the egocan task, which
+// places the labels with the frame's own pose. A failed, stale or slow inference publishes
+// nothing: the egocan never waits, and points inserted meanwhile keep what they have.
+struct SteppabilityTask final : Task {
+  Channels& ch;
+  FramePool<msg::DepthImage>& depth_pool;
+  perception::SteppabilityLabeller labeller;
+  FramePool<msg::StepLabelFrame> label_pool{3};
+  PublishedFrames<msg::StepLabelFrame, 2> published{label_pool};
+  std::unique_ptr<msg::DepthImage> copy = std::make_unique<msg::DepthImage>();
+  msg::DepthFrame frame{};
+  std::uint64_t last_seq = 0, stale = 0, pool_exhausted = 0;
+  SteppabilityTask(Channels& c, FramePool<msg::DepthImage>& pool, const perception::StepLabellerSettings& s)
+      : ch(c), depth_pool(pool), labeller(s) {}
+  void step(const TaskContext& c) override {
+    if (ch.depth_frame.read(c.read, frame) == kNoLabel || frame.seq == last_seq) return;
+    last_seq = frame.seq;
+    if (!depth_pool.retain(frame.frame)) {
+      ++stale;
+      return;
+    }
+    *copy = *depth_pool.get(frame.frame);
+    depth_pool.release(frame.frame);
+    const FrameRef out = label_pool.acquire();
+    if (!out.valid()) {
+      ++pool_exhausted;
+      return;
+    }
+    if (labeller.step(*copy, c.t_release, *label_pool.get(out)) != perception::LabelStatus::kLabelled) {
+      label_pool.release(out);
+      return;
+    }
+    published.keep(out);
+    ch.step_labels.write(msg::StepLabels{label_pool.get(out)->t_sample, out}, c.publish);
   }
 };
 
@@ -650,6 +717,7 @@ struct Stack::Impl {
   std::unique_ptr<HalWriteTask> hal_write;
   std::unique_ptr<CameraReadTask> camera;
   std::unique_ptr<EgocanTasks> egocan;
+  std::unique_ptr<SteppabilityTask> steppability;
   std::unique_ptr<RegionsTask> regions;
   std::unique_ptr<TorsoSearchTask> torso;
   std::unique_ptr<FootholdSearchTask> footholds;
@@ -760,6 +828,12 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     s.egocan->propagate.e = s.egocan->insert.e = s.egocan.get();
     s.ex.bind("egocan_propagate", &s.egocan->propagate);
     s.ex.bind("egocan_insert", &s.egocan->insert);
+    if (config::Node::load_file(cfg.perception_yaml).has("steppability")) {  // labels from the network
+      s.steppability = std::make_unique<SteppabilityTask>(*s.ch, *s.depth_pool,
+                                                          perception::load_steppability_settings(cfg.perception_yaml));
+      s.egocan->label_pool = &s.steppability->label_pool;
+      s.ex.bind("steppability", s.steppability.get());
+    }
     if (!cfg.regions_yaml.empty() && cfg.region_source == "perception") {
       s.regions = std::make_unique<RegionsTask>(*s.ch, s.egocan->floor_pool, perception::load_region_settings(cfg.regions_yaml));
       s.ex.bind("regions", s.regions.get());
@@ -873,6 +947,14 @@ StackReport Stack::report() const {
     o << ")\n";
   }
   if (s.egocan) o << "egocan: frames inserted " << s.egocan->inserted << ", recycled before use " << s.egocan->stale << "\n";
+  if (s.steppability) {
+    const auto& st = s.steppability->labeller.stats();
+    r.labelled_frames = st.labelled;
+    o << "steppability: frames labelled " << st.labelled << ", too old " << st.too_old << ", failed " << st.failed
+      << ", recycled before use " << s.steppability->stale << "; egocan: labels applied " << s.egocan->labels_applied
+      << ", too old " << s.egocan->labels_too_old << "\n";
+    if (!s.steppability->labeller.last_error().empty()) o << "  last error: " << s.steppability->labeller.last_error() << "\n";
+  }
   if (s.regions) {
     r.regions = s.regions->regions.count;
     o << "regions: " << s.regions->regions.count << " planar regions in the last update\n";

@@ -40,6 +40,7 @@ struct StackReport {
   std::uint64_t foothold_plans = 0;
   std::uint32_t last_plan_stances = 0;
   std::uint64_t mpc_updates = 0;
+  std::uint64_t labelled_frames = 0;   // depth frames the steppability network labelled
   std::uint64_t references = 0;         // swing-TO references published (walking.reference: swing_to)
   std::uint64_t swing_to_failures = 0;  // plans whose swing TO failed (a transition did not converge)
   std::uint64_t recorded_drops = 0;  // records the recorder lost (record: set)

@@ -142,6 +142,23 @@ struct StepLabels {
   TimeNs t_sample = 0;
   FrameRef frame{};
 };
+// The payload StepLabels.frame refers to (a FramePool<StepLabelFrame> owned by the steppability
+// task): the labels of one depth frame together with that frame as the network saw it (the
+// conditioned, model-sized depth, its intrinsics and its own world_T_camera at t_sample), so the
+// egocan task can place the labels with the frame's pose after the robot has moved on
+// (LeggedEgocan::apply_labels). depth and label are row-major width x height.
+inline constexpr int kStepLabelMaxWidth = 320;
+inline constexpr int kStepLabelMaxHeight = 240;
+struct StepLabelFrame {
+  TimeNs t_sample = 0;  // of the depth frame the labels were inferred from
+  int width = 0;
+  int height = 0;
+  float fx = 0, fy = 0, cx = 0, cy = 0;
+  PoseData world_T_camera{};
+  static constexpr std::size_t kPixels = static_cast<std::size_t>(kStepLabelMaxWidth) * kStepLabelMaxHeight;
+  std::array<float, kPixels> depth{};         // m along the optical axis, NaN invalid
+  std::array<std::uint8_t, kPixels> label{};  // Steppability
+};
 
 // Lower cap of the legged egocan, I_low (5 channels + flags), in the egocan frame E at t_sample.
 inline constexpr int kFloorMaxSize = 256;
@@ -306,6 +323,7 @@ struct SafetyStatus {
 static_assert(std::is_trivially_copyable_v<SensorSnapshot>);
 static_assert(std::is_trivially_copyable_v<JointCommand>);
 static_assert(std::is_trivially_copyable_v<DepthImage>);
+static_assert(std::is_trivially_copyable_v<StepLabelFrame>);
 static_assert(std::is_trivially_copyable_v<EgocanFloorImage>);
 static_assert(std::is_trivially_copyable_v<PlanarRegions>);
 static_assert(std::is_trivially_copyable_v<FootholdPlan>);

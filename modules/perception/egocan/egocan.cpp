@@ -394,6 +394,90 @@ struct LeggedEgocan::Impl {
       ++stats.splatted;
     }
   }
+
+  // A labelled frame as apply_labels() reads it.
+  struct LabelSource {
+    int w = 0, h = 0;  // depth (already clamped to its buffer)
+    float fx = 0, fy = 0, cx = 0, cy = 0;
+    const float* depth = nullptr;
+    const std::uint8_t* label = nullptr;
+    int lw = 0, lh = 0;  // label image (already clamped)
+    math::Pose world_T_camera{};
+  };
+
+  // The label a stored point p (in E) takes from the labelled frame, or kUnknown. Backward: the
+  // point is projected into the frame, and of the up to four pixels around its projection the
+  // valid one nearest in depth must agree with it within label_tolerance (a plain nearest pixel
+  // would fail on slanted floor far away, where one pixel spans several per cent of depth, and
+  // would take an occluder's label at its edges).
+  [[gnu::always_inline]] std::uint8_t label_for(const LabelSource& f, const Mat3f& Rc, const Vec3fA& tc,
+                                                const std::array<float, 3>& p, bool& in_view) const {
+    const std::uint8_t unknown = static_cast<std::uint8_t>(msg::Steppability::kUnknown);
+    const std::array<float, 3> q = add(Rc * p, tc.v);
+    if (!(q[2] > 0.05f)) return unknown;
+    const float fu = f.fx * q[0] / q[2] + f.cx, fv = f.fy * q[1] / q[2] + f.cy;
+    if (!(fu > -1.0f && fu < static_cast<float>(f.w) && fv > -1.0f && fv < static_cast<float>(f.h))) return unknown;
+    in_view = true;
+    const int u0 = static_cast<int>(std::floor(fu)), v0 = static_cast<int>(std::floor(fv));
+    float best = kEmpty;
+    std::size_t bu = 0, bv = 0;
+    for (int dv = 0; dv < 2; ++dv) {
+      const int v = v0 + dv;
+      if (v < 0 || v >= f.h) continue;
+      for (int du = 0; du < 2; ++du) {
+        const int u = u0 + du;
+        if (u < 0 || u >= f.w) continue;
+        const float d = f.depth[static_cast<std::size_t>(v) * static_cast<std::size_t>(f.w) + static_cast<std::size_t>(u)];
+        if (!(d > 0.0f && d < 1e30f)) continue;
+        const float e = std::fabs(d - q[2]);
+        if (e < best) {
+          best = e;
+          bu = static_cast<std::size_t>(u);
+          bv = static_cast<std::size_t>(v);
+        }
+      }
+    }
+    if (!(best <= cfg.label_tolerance * q[2])) return unknown;
+    return f.label[lab_v[bv] * static_cast<std::size_t>(f.lw) + lab_u[bu]];
+  }
+
+  std::size_t apply(const LabelSource& f) {
+    stats.labelled = 0;
+    stats.label_tested = 0;
+    if (!init || f.w <= 0 || f.h <= 0 || f.lw <= 0 || f.lh <= 0) return 0;
+    const std::size_t lw = static_cast<std::size_t>(f.lw), lh = static_cast<std::size_t>(f.lh);
+    for (int u = 0; u < f.w; ++u)
+      lab_u[static_cast<std::size_t>(u)] = std::min(static_cast<std::size_t>(u) * lw / static_cast<std::size_t>(f.w), lw - 1);
+    for (int v = 0; v < f.h; ++v)
+      lab_v[static_cast<std::size_t>(v)] = std::min(static_cast<std::size_t>(v) * lh / static_cast<std::size_t>(f.h), lh - 1);
+    const math::Pose cam_T_E = f.world_T_camera.inverse() * world_T_E;
+    const Mat3f Rc = Mat3f::from(cam_T_E.rotation);
+    const Vec3fA tc = Vec3fA::from(cam_T_E.translation);
+    const std::uint8_t unknown = static_cast<std::uint8_t>(msg::Steppability::kUnknown);
+    std::size_t labelled = 0, tested = 0;
+    auto visit = [&](EgocanPixel& q) {
+      bool in_view = false;
+      const std::uint8_t l = label_for(f, Rc, tc, q.p, in_view);
+      tested += in_view ? 1u : 0u;
+      if (l == unknown) return;
+      q.label = l;
+      ++labelled;
+    };
+    const float* K = key[cur].data();
+    EgocanPixel* P = px[cur].data();
+    for (std::size_t i = 0; i < n_all; ++i) {
+      if (K[i] < kEmpty) visit(P[i]);
+    }
+    const float* Ksp = spill_key[cur].data();
+    EgocanPixel* Psp = spill_px[cur].data();
+    for (std::size_t k = 0; k < spill_n[cur]; ++k) {
+      const std::size_t j = spill_list[cur][k];
+      if (Ksp[j] < kEmpty) visit(Psp[j]);
+    }
+    stats.labelled = labelled;
+    stats.label_tested = tested;
+    return labelled;
+  }
 };
 
 // ----------------------------------------------------------------------------------- LeggedEgocan
@@ -634,6 +718,7 @@ void LeggedEgocan::insert(const msg::DepthImage& depth, const NormalImage* norma
   // floor is a regular grid that then moves rigidly; the cylinder keeps exact points, except under
   // kOff (the paper's image keeps only depths).
   const std::array<float, 3> unknown_n{kNaNf, kNaNf, kNaNf};
+  const std::uint8_t unknown_l = static_cast<std::uint8_t>(msg::Steppability::kUnknown);
   const std::size_t Ws = static_cast<std::size_t>(W);
   for (int k = 0; k < 3; ++k) {
     const Surface su = static_cast<Surface>(k);
@@ -653,11 +738,13 @@ void LeggedEgocan::insert(const msg::DepthImage& depth, const NormalImage* norma
         // the pixel already had for the same surface, rather than erasing it.
         const std::array<float, 3> n_new = normals ? R * normals->n[i] : unknown_n;
         const float pk = PK[j];
-        const bool keep_n = !(n_new[0] == n_new[0]) && pk < kEmpty && q.n[0] == q.n[0] &&
-                            std::fabs(pk - K[j]) <= m.cfg.same_surface * K[j];
+        const bool same = pk < kEmpty && std::fabs(pk - K[j]) <= m.cfg.same_surface * K[j];
+        const bool keep_n = !(n_new[0] == n_new[0]) && same && q.n[0] == q.n[0];
         if (!keep_n) q.n = n_new;
-        q.label = use_labels ? labels->label[m.lab_v[dv] * lw + m.lab_u[du]]
-                             : static_cast<std::uint8_t>(msg::Steppability::kUnknown);
+        // Likewise the label: frames arrive at 30 Hz, labels at 5 Hz (apply_labels); an unlabelled
+        // fresher look at the same surface keeps the pixel's label, another surface starts unknown.
+        const std::uint8_t l_new = use_labels ? labels->label[m.lab_v[dv] * lw + m.lab_u[du]] : unknown_l;
+        if (!(l_new == unknown_l && same)) q.label = l_new;
         if (centre) {
           Impl::Bin b;
           b.surface = su;
@@ -707,6 +794,39 @@ void LeggedEgocan::insert(const msg::DepthImage& depth, const NormalImage* norma
     }
   }
   if (n_valid > 64) m.ref_depth = static_cast<float>(sum / static_cast<double>(n_valid));
+}
+
+std::size_t LeggedEgocan::apply_labels(const msg::DepthImage& depth, const msg::LabelImage& labels,
+                                       const math::Pose& world_T_camera) {
+  Impl::LabelSource f;
+  f.w = std::clamp(depth.width, 0, msg::kDepthMaxWidth);
+  f.h = std::clamp(depth.height, 0, msg::kDepthMaxHeight);
+  f.fx = depth.fx;
+  f.fy = depth.fy;
+  f.cx = depth.cx;
+  f.cy = depth.cy;
+  f.depth = depth.depth.data();
+  f.label = labels.label.data();
+  f.lw = std::clamp(labels.width, 0, msg::kLabelMaxWidth);
+  f.lh = std::clamp(labels.height, 0, msg::kLabelMaxHeight);
+  f.world_T_camera = world_T_camera;
+  return impl_->apply(f);
+}
+
+std::size_t LeggedEgocan::apply_labels(const msg::StepLabelFrame& frame) {
+  Impl::LabelSource f;
+  f.w = std::clamp(frame.width, 0, msg::kStepLabelMaxWidth);
+  f.h = std::clamp(frame.height, 0, msg::kStepLabelMaxHeight);
+  f.fx = frame.fx;
+  f.fy = frame.fy;
+  f.cx = frame.cx;
+  f.cy = frame.cy;
+  f.depth = frame.depth.data();
+  f.label = frame.label.data();
+  f.lw = f.w;
+  f.lh = f.h;
+  f.world_T_camera = pose_from_msg(frame.world_T_camera);
+  return impl_->apply(f);
 }
 
 void LeggedEgocan::publish_floor(msg::EgocanFloorImage& out) {
@@ -868,6 +988,14 @@ void EgocanPipeline::on_depth_frame(const msg::DepthImage& raw, const msg::Label
   conditioner_.condition(raw, *depth_);
   estimator_.compute(*depth_, *normals_);
   egocan_.insert(*depth_, normals_.get(), labels, pose_from_msg(depth_->world_T_camera));
+}
+
+bool EgocanPipeline::on_step_labels(const msg::StepLabelFrame& frame) {
+  if (!egocan_.initialized()) return false;
+  const double age = static_cast<double>(egocan_.t_sample() - frame.t_sample) / static_cast<double>(kNsPerSec);
+  if (age > settings_.label_max_age_s) return false;
+  egocan_.apply_labels(frame);
+  return true;
 }
 
 void EgocanPipeline::on_base_state(const msg::BaseState& state) {

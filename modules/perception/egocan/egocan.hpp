@@ -32,6 +32,14 @@
 // points into one-pixel gaps (the gap's centre ray meets the nearest neighbouring point's tangent
 // plane, within 1.5 px; the stored points are untouched). kOff reproduces the paper's image.
 //
+// Steppability labels arrive asynchronously (issue 8: inference at 5 Hz, frames at 30 Hz). A
+// fresher point without a label (kUnknown) that replaces a pixel's point of the same surface
+// (keys within same_surface) keeps the pixel's label, as it keeps its normal; a point of another
+// surface (an object moved in) starts unknown. apply_labels() later places the labels of an
+// already inserted, older frame with that frame's own pose: each stored point is projected into
+// the labelled frame and takes the label of the pixel there whose depth agrees with it (within
+// label_tolerance); points are never moved, added or removed (see apply_labels).
+//
 // Floor pixels carry "observed": the camera's frustum has covered the pixel's ray (at the
 // pixel's depth, or at the reference floor depth when empty) since the pixel entered the cap, or
 // the pixel holds a point. A never-observed pixel may be filled with default ground downstream;
@@ -76,6 +84,7 @@ struct EgocanConfig {
   float same_surface = 0.03f;           // relative key difference: one surface (kSplat)
   bool newest_wins = true;
   float reference_floor_depth = 0.34f;  // m below the camera, for empty floor pixels, until measured
+  float label_tolerance = 0.03f;        // apply_labels: relative depth agreement with the labelled frame
 
   double resolved_f_low() const { return f_low > 0.0 ? f_low : v_fov * cap_size / 4.0; }
 };
@@ -86,6 +95,7 @@ struct EgocanSettings {
   NormalsConfig normals;
   EgocanConfig egocan;
   double propagate_rate_hz = 200.0;  // >= 150 (paper)
+  double label_max_age_s = 0.5;      // older labelled frames are not applied (EgocanPipeline)
 };
 
 // Reads an `egocan:` map (keys in config/README-perception.md); missing keys keep the defaults
@@ -136,9 +146,23 @@ class LeggedEgocan {
 
   // Inserts a conditioned depth frame (NaN = invalid) with its normals (camera frame; nullptr:
   // unknown) and labels (any resolution, nearest sample; nullptr: kUnknown), taken at
-  // world_T_camera, into the current frame E. The first call also sets E from the camera.
+  // world_T_camera, into the current frame E. The first call also sets E from the camera. A new
+  // point without a normal or label keeps its pixel's when it replaces a point of the same surface.
   void insert(const msg::DepthImage& depth, const NormalImage* normals,
               const msg::LabelImage* labels, const math::Pose& world_T_camera);
+
+  // Places the labels of an older, already inserted frame (depth: the frame as labelled, any
+  // resolution; labels: any resolution, nearest sample; world_T_camera: that frame's own pose).
+  // Every stored point (all three images, and the caps' second points) is projected into the
+  // labelled frame; among the (up to) four pixels around its projection, the valid one whose
+  // depth is nearest to the point's depth gives its label when the two agree within
+  // label_tolerance (relative) and the label is known. Points the frame did not see, or saw
+  // occluded by something else, keep their labels. Never moves, adds or removes a point.
+  // Returns the number of points labelled (also last_stats().labelled).
+  std::size_t apply_labels(const msg::DepthImage& depth, const msg::LabelImage& labels,
+                           const math::Pose& world_T_camera);
+  // The same from the steppability task's message payload (depth, labels and pose in one).
+  std::size_t apply_labels(const msg::StepLabelFrame& frame);
 
   // I_low with observed / valid flags and E's pose; |y| and normal are NaN where not valid.
   // (Non-const: brings the lazily warped observed mask up to date.)
@@ -169,6 +193,8 @@ class LeggedEgocan {
     std::size_t left_images = 0;    // points it lost off every image
     std::size_t collided = 0;       // points it lost to a nearer point on their pixel
     std::size_t splatted = 0;       // points it kept as second points or in a free neighbour (kSplat)
+    std::size_t labelled = 0;       // points the last apply_labels labelled (propagate resets)
+    std::size_t label_tested = 0;   // points it projected into the labelled frame's view
   };
   const Stats& last_stats() const;
 
@@ -193,6 +219,10 @@ class EgocanPipeline {
   // A raw frame (its world_T_camera set from the estimate at t_sample) and the latest labels.
   void on_depth_frame(const msg::DepthImage& raw, const msg::LabelImage* labels = nullptr);
   void on_base_state(const msg::BaseState& state);
+  // Labels of an older frame from the steppability task: applied with the frame's own pose unless
+  // the frame is older than label_max_age_s at the egocan's current time (returns false: nothing
+  // applied, its points keep what they have).
+  bool on_step_labels(const msg::StepLabelFrame& frame);
   void publish_floor(msg::EgocanFloorImage& out) { egocan_.publish_floor(out); }
 
   LeggedEgocan& egocan() { return egocan_; }

@@ -10,7 +10,7 @@ namespace quadpips::perception {
 EgocanSettings egocan_settings_from_yaml(const config::Node& map) {
   map.expect_only({"cylinder_width", "cylinder_height", "cap_size", "v_fov_deg", "f_low", "upper_cap",
                    "attrition_fix", "same_surface", "newest_wins", "reference_floor_depth",
-                   "propagate_rate_hz", "depth_conditioning", "normals"});
+                   "label_tolerance", "label_max_age_s", "propagate_rate_hz", "depth_conditioning", "normals"});
   EgocanSettings s;
   EgocanConfig& e = s.egocan;
   e.cylinder_width = static_cast<int>(map.get_int_or("cylinder_width", e.cylinder_width, 16, 4096));
@@ -37,6 +37,8 @@ EgocanSettings egocan_settings_from_yaml(const config::Node& map) {
   e.newest_wins = map.get_bool_or("newest_wins", e.newest_wins);
   e.reference_floor_depth = static_cast<float>(
       map.get_double_or("reference_floor_depth", e.reference_floor_depth, 0.05, 5.0));
+  e.label_tolerance = static_cast<float>(map.get_double_or("label_tolerance", e.label_tolerance, 0.001, 0.5));
+  s.label_max_age_s = map.get_double_or("label_max_age_s", s.label_max_age_s, 0.0, 10.0);
   s.propagate_rate_hz = map.get_double_or("propagate_rate_hz", s.propagate_rate_hz, 150.0, 1000.0);
   if (auto d = map.find("depth_conditioning")) s.depth = depth_conditioning_from_yaml(*d);
   if (auto n = map.find("normals")) s.normals = normals_from_yaml(*n);

@@ -1,8 +1,9 @@
 # perception/steppability (issue 8, paper Sec. IV-B): CPU inference of the shipped ONNX model
 # through OpenCV DNN, and the synthetic primitive-shape scene generator (on sim_stub's ray caster)
-# with its CLI. Training: tools/train.py (/usr/bin/python3, torch); model: model/.
+# with its CLI. labeller.*: the steppability task's call (frame in, msg::StepLabelFrame out).
+# Training: tools/train.py (/usr/bin/python3, torch); model: model/.
 quadpips_module(NAME perception_steppability
-  SOURCES steppability.cpp
+  SOURCES steppability.cpp labeller.cpp
   DEPS quadpips_perception_normals quadpips_common Eigen3::Eigen ${OpenCV_LIBS})
 target_include_directories(quadpips_perception_steppability SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -87,6 +87,9 @@ TEST(StackPerception, EgocanRegionsAndPlannersRunInTheLoop) {
   EXPECT_GT(r.foothold_plans, 10u) << r.summary;
   EXPECT_GE(r.last_plan_stances, 2u) << "a plan toward the world's goal\n" << r.summary;
   EXPECT_EQ(r.monitor_triggers, 0u) << r.summary;
+  // The steppability row (5 Hz) labels frames and the egocan places them (about 7 in 1.5 s).
+  EXPECT_GE(r.labelled_frames, 5u) << r.summary;
+  EXPECT_NE(r.summary.find("labels applied"), std::string::npos) << r.summary;
 }
 
 void walk(cli::StackConfig& c, bool on_regions) {

@@ -3,6 +3,8 @@
 // frame rendered from the benchmark worlds (committed fixture). Goal: >= 10 Hz (<= 100 ms).
 //   BM_Steppability_Infer      conditioned 160 x 120 frame -> labels (network input prep, forward, argmax)
 //   BM_Steppability_InferRaw   raw 640 x 480 frame -> conditioning (decimation x4, hole filling) -> labels
+//   BM_Steppability_ApplyLabels the egocan task's share: a labelled 160 x 120 frame applied to the
+//                               egocan with its own pose (every stored point projected into it)
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -10,6 +12,7 @@
 #include <string>
 
 #include "common/robot/robot_description.hpp"
+#include "perception/egocan/egocan.hpp"
 #include "perception/steppability/scene_generator.hpp"
 #include "perception/steppability/steppability.hpp"
 
@@ -21,9 +24,10 @@ std::string source_dir() {
   return s ? s : QUADPIPS_STEPP_SOURCE_DIR;
 }
 
-std::unique_ptr<msg::DepthImage> fixture_frame() {
+std::unique_ptr<msg::DepthImage> fixture_frame(msg::LabelImage* labels = nullptr) {
   auto d = std::make_unique<msg::DepthImage>();
-  auto l = std::make_unique<msg::LabelImage>();
+  auto own = std::make_unique<msg::LabelImage>();
+  msg::LabelImage* l = labels ? labels : own.get();
   const std::string dir = source_dir() + "/tests/perception/steppability/data/bench/frames/";
   if (!stepp::read_frame(dir + "000000_depth.png", dir + "000000_label.png", *d, *l)) return nullptr;
   d->fx = d->fy = 95.65f;
@@ -33,6 +37,7 @@ std::unique_ptr<msg::DepthImage> fixture_frame() {
   const robot::RobotDescription robot = robot::load_robot(source_dir() + "/config/robots/go2.yaml");
   const math::Quat q(robot.camera.base_T_camera().rotation());
   d->world_T_camera.rotation = {q.w(), q.x(), q.y(), q.z()};
+  d->world_T_camera.translation = {0.0, 0.0, robot.nominal_base_height};
   return d;
 }
 
@@ -85,6 +90,38 @@ void BM_Steppability_InferRaw(benchmark::State& state) {
   state.counters["Hz"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Steppability_InferRaw)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_Steppability_ApplyLabels(benchmark::State& state) {
+  auto labels = std::make_unique<msg::LabelImage>();
+  const auto d = fixture_frame(labels.get());
+  if (!d) {
+    state.SkipWithError("fixture frame missing");
+    return;
+  }
+  auto frame = std::make_unique<msg::StepLabelFrame>();
+  frame->width = d->width;
+  frame->height = d->height;
+  frame->fx = d->fx;
+  frame->fy = d->fy;
+  frame->cx = d->cx;
+  frame->cy = d->cy;
+  frame->world_T_camera = d->world_T_camera;
+  const auto n = static_cast<std::ptrdiff_t>(d->width) * d->height;
+  std::copy(d->depth.begin(), d->depth.begin() + n, frame->depth.begin());
+  std::copy(labels->label.begin(), labels->label.begin() + n, frame->label.begin());
+  LeggedEgocan ego(EgocanConfig{});
+  const math::Pose cam = pose_from_msg(d->world_T_camera);
+  ego.insert(*d, nullptr, nullptr, cam);
+  // The robot moved 5 cm on since the labelled frame.
+  ego.propagate(LeggedEgocan::egocan_frame(math::Pose{cam.rotation, cam.translation + math::Vec3(0.05, 0, 0)}), 1);
+  std::size_t labelled = 0;
+  for (auto _ : state) {
+    labelled = ego.apply_labels(*frame);
+    benchmark::DoNotOptimize(labelled);
+  }
+  state.counters["points"] = static_cast<double>(labelled);
+}
+BENCHMARK(BM_Steppability_ApplyLabels)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 }  // namespace
 }  // namespace quadpips::perception

@@ -1,8 +1,10 @@
 # Steppability (issue 8): generator determinism and label policy, the shipped model's IoU on the
-# committed fixture frames, the barriers of the obstructed balance beam in the egocan floor, and
-# a training smoke test (skipped, saying so, where /usr/bin/python3 lacks torch).
+# committed fixture frames, the barriers of the obstructed balance beam in the egocan floor (labels
+# inserted with each frame, and through the asynchronous path: the labeller at 5 Hz, its labels
+# applied to the egocan with each labelled frame's pose), and a training smoke test (skipped,
+# saying so, where /usr/bin/python3 lacks torch).
 quadpips_test(NAME perception_steppability_test
-  SOURCES generator_test.cpp model_test.cpp egocan_barrier_test.cpp
+  SOURCES generator_test.cpp model_test.cpp egocan_barrier_test.cpp async_labels_test.cpp
   DEPS quadpips_perception_steppability_gen quadpips_perception_egocan quadpips_robot
   LABELS steppability TIMEOUT 300)
 
