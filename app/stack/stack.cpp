@@ -236,7 +236,8 @@ struct MpcTask final : Task {
   std::unique_ptr<msg::ReferenceTrajectory> reference = std::make_unique<msg::ReferenceTrajectory>();
   TimeNs reference_t = -1;
   bool on_reference = false;
-  std::uint64_t references = 0;
+  std::uint64_t references = 0, late_references = 0;
+  TimeNs max_lateness = 0;
   control::ContactSequence sequence{};
   MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::Gait& g,
           double v, bool use_regions, bool use_reference)
@@ -257,6 +258,14 @@ struct MpcTask final : Task {
       on_reference = reference->valid;
       if (on_reference) {
         ++references;
+        // Published late (a real-time solve longer than its row's period): it starts from a
+        // standing robot, so it starts now instead of partly in the past.
+        const TimeNs late = state.t_sample - reference->t_sample;
+        if (late > 0) {
+          ++late_references;
+          max_lateness = std::max(max_lateness, late);
+          reference->t_sample = state.t_sample;
+        }
         mpc.set_reference(*reference);
         planning::reference::contact_sequence(*reference, sequence);
         gait.set_sequence(sequence);
@@ -661,8 +670,10 @@ struct SwingToTask final : Task {
     ref_end = plan->t_sample;  // the next plan must be newer than this one
     if (ok == 0) return;
     planning::reference::AssemblyReport rep;
+    // The reference starts when the MPC can first see it (this row's LET publication): the robot
+    // stands until then, and every transition begins with all feet down.
     if (!planning::reference::assemble(std::span<const planning::swing_to::TransitionResult>(results.data(), ok),
-                                       state.t_sample, rcfg, *ref, rep)) {
+                                       std::max(state.t_sample, c.t_publish), rcfg, *ref, rep)) {
       ++failed;
       request(c, msg::ReplanCause::kSwingToFailed, rep.transition, rep.ipopt_status);
       return;
@@ -670,7 +681,7 @@ struct SwingToTask final : Task {
     ch.reference.write(*ref, c.publish);
     ++references;
     active = true;
-    ref_end = state.t_sample + from_seconds(ref->knots[ref->count - 1].t);
+    ref_end = ref->t_sample + from_seconds(ref->knots[ref->count - 1].t);
   }
 };
 
@@ -971,7 +982,10 @@ StackReport Stack::report() const {
       << w.solve_ms_total / static_cast<double>(solved) << " ms per transition (max " << w.solve_ms_max << " ms)\n";
     if (!w.last_failure.empty()) o << "  last failure: " << w.last_failure << "\n";
   }
-  if (s.mpc && s.mpc->follow_reference) o << "mpc: references taken " << s.mpc->references << "\n";
+  if (s.mpc && s.mpc->follow_reference) {
+    o << "mpc: references taken " << s.mpc->references << ", " << s.mpc->late_references << " of them late (at most "
+      << to_seconds(s.mpc->max_lateness) << " s, started on arrival)\n";
+  }
   if (s.footholds) {
     r.foothold_plans = s.footholds->plans;
     r.last_plan_stances = s.footholds->last_count;
