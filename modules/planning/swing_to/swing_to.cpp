@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "control/mpc/blind_footholds.hpp"
 
@@ -137,13 +138,33 @@ void tangents(const Vec3& n, Vec3& t1, Vec3& t2) {
   t2 = n.cross(t1);
 }
 
-// Pyramid face h (0..3) of the friction cone about n: mu_p n'f + s t'f >= 0.
-Vec3 pyramid_face(const Vec3& n, double mu_p, int h) {
+// A stance force in face coordinates w = (a, b, c): the pyramid's faces mu_p n'f + t1'f,
+// mu_p n'f - t1'f and mu_p n'f + t2'f, so f = M w and the pyramid is a, b, c >= 0 (bounds) and
+// a + b - c >= 0 (the fourth face, mu_p n'f - t2'f: one inequality row). The same set and the same
+// barrier as four face rows, but one slack instead of four per stance leg and knot in the KKT system.
+constexpr int kLam = 3 * kLegs;            // face coordinates per knot
+constexpr int kStage = kNx + kLam + 12;    // NLP variables of a knot: [x_k, w_k, q_j-dot_k]
+constexpr int kOffLam = kNx, kOffRate = kNx + kLam;
+using FaceMap = Eigen::Matrix3d;
+using StageMatrix = Eigen::Matrix<double, kStage, kStage>;
+
+// f = M w: n'f = (a + b) / (2 mu_p), t1'f = (a - b) / 2, t2'f = c - (a + b) / 2.
+FaceMap face_map(const Vec3& n, double mu_p) {
   Vec3 t1, t2;
   tangents(n, t1, t2);
-  const Vec3 t = (h < 2) ? t1 : t2;
-  const double s = (h % 2 == 0) ? 1.0 : -1.0;
-  return mu_p * n + s * t;
+  FaceMap M;
+  M.col(0) = n / (2.0 * mu_p) + 0.5 * t1 - 0.5 * t2;
+  M.col(1) = n / (2.0 * mu_p) - 0.5 * t1 - 0.5 * t2;
+  M.col(2) = t2;
+  return M;
+}
+
+// The MPC's input u_k = [f, q_j-dot] of a knot's NLP variables zk = z + kStage k.
+InputVector stage_input(const double* zk, const std::array<FaceMap, kLegs>& M) {
+  InputVector u;
+  for (int i = 0; i < kLegs; ++i) u.segment<3>(kIdxForce + 3 * i) = M[uz(i)] * Eigen::Map<const Vec3>(zk + kOffLam + 3 * i);
+  u.segment<12>(kIdxJointVel) = Eigen::Map<const Eigen::Matrix<double, 12, 1>>(zk + kOffRate);
+  return u;
 }
 
 double smoothstep(double s) {
@@ -215,10 +236,14 @@ Vec3 swing_spline(const Vec3& a, const Vec3& b, double apex, double s) {
 TransitionNlp::TransitionNlp(const SrbdModel& model, const SwingToConfig& cfg, const StateMatrix& Qf,
                              const TransitionProblem& p)
     : model_(model), cfg_(cfg), Qf_(Qf), p_(p) {
-  n_ = kBlock * kKnots + kNx;
+  n_ = kStage * kKnots + kNx;
   const double f_nom = model_.mass * std::fabs(model_.gravity.z()) / 4.0;
   for (int i = 0; i < 12; ++i) Rdiag_(kIdxForce + i) = cfg_.R_force / (f_nom * f_nom);
   for (int i = 0; i < 12; ++i) Rdiag_(kIdxJointVel + i) = cfg_.R_joint_rate;
+  const double mu_p = cfg_.friction / std::sqrt(2.0);
+  face_map_.resize(uz(kKnots));
+  for (int k = 0; k < kKnots; ++k)
+    for (int i = 0; i < kLegs; ++i) face_map_[uz(k)][uz(i)] = face_map(normal_at(p_, k, i), mu_p);
 
   // Dynamics Jacobian pattern: the union of the nonzeros of [I + dt A, dt B] at a few generic points.
   Eigen::Matrix<bool, kNx, kBlock> mask = Eigen::Matrix<bool, kNx, kBlock>::Constant(false);
@@ -238,11 +263,21 @@ TransitionNlp::TransitionNlp(const SrbdModel& model, const SwingToConfig& cfg, c
       for (int c = 0; c < kNu; ++c) mask(r, kNx + c) = mask(r, kNx + c) || B(r, c) != 0.0;
     }
   }
+  // In the NLP's variables: a leg's force columns become its three face-coordinate columns.
+  Eigen::Matrix<bool, kNx, kStage> smask = Eigen::Matrix<bool, kNx, kStage>::Constant(false);
+  for (int r = 0; r < kNx; ++r) {
+    for (int c = 0; c < kNx; ++c) smask(r, c) = mask(r, c);
+    for (int i = 0; i < kLegs; ++i) {
+      const bool any = mask(r, kNx + kIdxForce + 3 * i) || mask(r, kNx + kIdxForce + 3 * i + 1) || mask(r, kNx + kIdxForce + 3 * i + 2);
+      for (int j = 0; j < 3; ++j) smask(r, kOffLam + 3 * i + j) = any;
+    }
+    for (int j = 0; j < 12; ++j) smask(r, kOffRate + j) = mask(r, kNx + kIdxJointVel + j);
+  }
   for (int r = 0; r < kNx; ++r)
-    for (int c = 0; c < kBlock; ++c)
-      if (mask(r, c)) fill_.push_back({r, c});
+    for (int c = 0; c < kStage; ++c)
+      if (smask(r, c)) fill_.push_back({r, c});
 
-  // Rows: per knot, its dynamics, then the no-slip, touchdown and friction rows.
+  // Rows: per knot, its dynamics, then the no-slip, touchdown and friction (fourth face) rows.
   int row = 0;
   for (int k = 0; k <= kKnots; ++k) {
     if (k < kKnots) {
@@ -261,10 +296,8 @@ TransitionNlp::TransitionNlp(const SrbdModel& model, const SwingToConfig& cfg, c
       for (int h = 0; h < p_.halfspaces[uz(i)]; ++h) rows_.push_back({Kind::kHalfspace, k, i, h, row++});
     }
     if (k < kKnots) {
-      for (int i = 0; i < kLegs; ++i) {
-        if (!p_.contact[uz(k)][uz(i)]) continue;
-        for (int h = 0; h < 4; ++h) rows_.push_back({Kind::kFriction, k, i, h, row++});
-      }
+      for (int i = 0; i < kLegs; ++i)
+        if (p_.contact[uz(k)][uz(i)]) rows_.push_back({Kind::kFriction, k, i, 3, row++});
     }
   }
   m_ = row;
@@ -274,16 +307,16 @@ TransitionNlp::TransitionNlp(const SrbdModel& model, const SwingToConfig& cfg, c
     const int r0 = dyn_row_[uz(k)];
     for (const auto& e : fill_) {
       jrow_.push_back(r0 + e[0]);
-      jcol_.push_back(kBlock * k + e[1]);
+      jcol_.push_back(kStage * k + e[1]);
     }
     for (int r = 0; r < kNx; ++r) {
       jrow_.push_back(r0 + r);
-      jcol_.push_back(kBlock * (k + 1) + r);
+      jcol_.push_back(kStage * (k + 1) + r);
     }
   }
   // A foot row on x_knot: p (its own axis c, or all three), theta (3), q_leg (3).
   auto foot_row = [&](int r, int knot, int leg, int axis) {
-    const int base = kBlock * knot;
+    const int base = kStage * knot;
     if (axis >= 0) {
       jrow_.push_back(r);
       jcol_.push_back(base + kIdxPos + axis);
@@ -315,23 +348,17 @@ TransitionNlp::TransitionNlp(const SrbdModel& model, const SwingToConfig& cfg, c
       case Kind::kFriction:
         for (int c = 0; c < 3; ++c) {
           jrow_.push_back(rw.row);
-          jcol_.push_back(kBlock * rw.knot + kNx + kIdxForce + 3 * rw.leg + c);
+          jcol_.push_back(kStage * rw.knot + kOffLam + 3 * rw.leg + c);
         }
         break;
     }
   }
-  for (int i = 0; i < kLegs; ++i) {
-    for (int phase = 0; phase < 2; ++phase) {
-      Vec3 t1, t2;
-      tangents(phase == 0 ? p_.normal[uz(i)] : p_.normal_end[uz(i)], t1, t2);
-      tangent_[uz(i)][uz(phase)] = t1;
-    }
-  }
 
   // Hessian pattern of a stage block: the diagonal (cost), and where the dynamics and the foot
-  // constraints are nonlinear: theta-theta, k-theta, theta-q, q_leg-q_leg, f_leg-theta, f_leg-q_leg.
-  Eigen::Matrix<bool, kBlock, kBlock> hm = Eigen::Matrix<bool, kBlock, kBlock>::Constant(false);
-  for (int r = 0; r < kBlock; ++r) hm(r, r) = true;
+  // constraints are nonlinear: theta-theta, k-theta, theta-q, q_leg-q_leg, w_leg-theta, w_leg-q_leg;
+  // and the force cost in face coordinates, w_leg-w_leg (M'M).
+  Eigen::Matrix<bool, kStage, kStage> hm = Eigen::Matrix<bool, kStage, kStage>::Constant(false);
+  for (int r = 0; r < kStage; ++r) hm(r, r) = true;
   auto set_block = [&](int r0, int c0, int nr, int nc) {
     for (int r = 0; r < nr; ++r)
       for (int c = 0; c < nc; ++c) {
@@ -344,23 +371,24 @@ TransitionNlp::TransitionNlp(const SrbdModel& model, const SwingToConfig& cfg, c
   set_block(kIdxJoints, kIdxEuler, 12, 3);
   for (int i = 0; i < kLegs; ++i) {
     set_block(kIdxJoints + 3 * i, kIdxJoints + 3 * i, 3, 3);
-    set_block(kNx + kIdxForce + 3 * i, kIdxEuler, 3, 3);
-    set_block(kNx + kIdxForce + 3 * i, kIdxJoints + 3 * i, 3, 3);
+    set_block(kOffLam + 3 * i, kIdxEuler, 3, 3);
+    set_block(kOffLam + 3 * i, kIdxJoints + 3 * i, 3, 3);
+    set_block(kOffLam + 3 * i, kOffLam + 3 * i, 3, 3);
   }
-  for (int r = 0; r < kBlock; ++r)
+  for (int r = 0; r < kStage; ++r)
     for (int c = 0; c <= r; ++c)
       if (hm(r, c)) hfill_.push_back({r, c});
   for (int r = 0; r < kNx; ++r)
     for (int c = 0; c <= r; ++c) hfill_last_.push_back({r, c});  // Qf is dense
   for (int k = 0; k < kKnots; ++k) {
     for (const auto& e : hfill_) {
-      hrow_.push_back(kBlock * k + e[0]);
-      hcol_.push_back(kBlock * k + e[1]);
+      hrow_.push_back(kStage * k + e[0]);
+      hcol_.push_back(kStage * k + e[1]);
     }
   }
   for (const auto& e : hfill_last_) {
-    hrow_.push_back(kBlock * kKnots + e[0]);
-    hcol_.push_back(kBlock * kKnots + e[1]);
+    hrow_.push_back(kStage * kKnots + e[0]);
+    hcol_.push_back(kStage * kKnots + e[1]);
   }
 }
 
@@ -373,20 +401,21 @@ void TransitionNlp::bounds(double* x_l, double* x_u, double* g_l, double* g_u) c
   for (int j = 0; j < kNx; ++j) x_l[j] = x_u[j] = p_.x_init(j);  // x_0 fixed
   for (int k = 1; k <= kKnots; ++k) {
     for (int j = 0; j < 12; ++j) {
-      x_l[kBlock * k + kIdxJoints + j] = model_.q_min[uz(j)] + cfg_.joint_limit_margin;
-      x_u[kBlock * k + kIdxJoints + j] = model_.q_max[uz(j)] - cfg_.joint_limit_margin;
+      x_l[kStage * k + kIdxJoints + j] = model_.q_min[uz(j)] + cfg_.joint_limit_margin;
+      x_u[kStage * k + kIdxJoints + j] = model_.q_max[uz(j)] - cfg_.joint_limit_margin;
     }
   }
   for (int k = 0; k < kKnots; ++k) {
-    const int u0 = kBlock * k + kNx;
     for (int j = 0; j < 12; ++j) {
-      x_l[u0 + kIdxJointVel + j] = -model_.dq_max[uz(j)];
-      x_u[u0 + kIdxJointVel + j] = model_.dq_max[uz(j)];
+      x_l[kStage * k + kOffRate + j] = -model_.dq_max[uz(j)];
+      x_u[kStage * k + kOffRate + j] = model_.dq_max[uz(j)];
     }
-    for (int i = 0; i < kLegs; ++i) {
-      if (p_.contact[uz(k)][uz(i)]) continue;
-      for (int c = 0; c < 3; ++c) x_l[u0 + kIdxForce + 3 * i + c] = x_u[u0 + kIdxForce + 3 * i + c] = 0.0;
-    }
+    // Stance: three faces as bounds, w >= 0; swing: f = 0 (w fixed at 0).
+    for (int i = 0; i < kLegs; ++i)
+      for (int j = 0; j < 3; ++j) {
+        x_l[kStage * k + kOffLam + 3 * i + j] = 0.0;
+        x_u[kStage * k + kOffLam + 3 * i + j] = p_.contact[uz(k)][uz(i)] ? kInf : 0.0;
+      }
   }
   for (int r = 0; r < m_; ++r) g_l[r] = g_u[r] = 0.0;
   for (const Row& rw : rows_) {
@@ -398,67 +427,81 @@ void TransitionNlp::bounds(double* x_l, double* x_u, double* g_l, double* g_u) c
 }
 
 void TransitionNlp::initial_point(double* z) const {
+  const double mu_p = cfg_.friction / std::sqrt(2.0);
   for (int k = 0; k <= kKnots; ++k) {
-    for (int j = 0; j < kNx; ++j) z[kBlock * k + j] = k == 0 ? p_.x_init(j) : p_.x_guess[uz(k)](j);
-    if (k < kKnots)
-      for (int j = 0; j < kNu; ++j) z[kBlock * k + kNx + j] = p_.u_guess[uz(k)](j);
+    for (int j = 0; j < kNx; ++j) z[kStage * k + j] = k == 0 ? p_.x_init(j) : p_.x_guess[uz(k)](j);
+    if (k == kKnots) break;
+    const InputVector& u = p_.u_guess[uz(k)];
+    for (int j = 0; j < 12; ++j) z[kStage * k + kOffRate + j] = u(kIdxJointVel + j);
+    // The guessed forces in face coordinates (kept >= 0).
+    for (int i = 0; i < kLegs; ++i) {
+      const Vec3 f = u.segment<3>(kIdxForce + 3 * i);
+      const Vec3 n = normal_at(p_, k, i);
+      Vec3 t1, t2;
+      tangents(n, t1, t2);
+      const double fn = mu_p * n.dot(f);
+      const Vec3 w(fn + t1.dot(f), fn - t1.dot(f), fn + t2.dot(f));
+      for (int j = 0; j < 3; ++j) z[kStage * k + kOffLam + 3 * i + j] = p_.contact[uz(k)][uz(i)] ? std::max(0.0, w(j)) : 0.0;
+    }
   }
   // Keep the guess inside the bounds.
   for (int k = 1; k <= kKnots; ++k)
     for (int j = 0; j < 12; ++j) {
-      double& q = z[kBlock * k + kIdxJoints + j];
+      double& q = z[kStage * k + kIdxJoints + j];
       q = std::clamp(q, model_.q_min[uz(j)] + cfg_.joint_limit_margin, model_.q_max[uz(j)] - cfg_.joint_limit_margin);
     }
   for (int k = 0; k < kKnots; ++k)
     for (int j = 0; j < 12; ++j) {
-      double& v = z[kBlock * k + kNx + kIdxJointVel + j];
+      double& v = z[kStage * k + kOffRate + j];
       v = std::clamp(v, -model_.dq_max[uz(j)], model_.dq_max[uz(j)]);
     }
 }
 
 void TransitionNlp::unpack(const double* z, std::array<StateVector, kKnots + 1>& x, std::array<InputVector, kKnots>& u) const {
   for (int k = 0; k <= kKnots; ++k) {
-    x[uz(k)] = Eigen::Map<const StateVector>(z + kBlock * k);
-    if (k < kKnots) u[uz(k)] = Eigen::Map<const InputVector>(z + kBlock * k + kNx);
+    x[uz(k)] = Eigen::Map<const StateVector>(z + kStage * k);
+    if (k < kKnots) u[uz(k)] = stage_input(z + kStage * k, face_map_[uz(k)]);
   }
 }
 
 double TransitionNlp::objective(const double* z) const {
   double f = 0.0;
   for (int k = 0; k < kKnots; ++k) {
-    const Eigen::Map<const StateVector> x(z + kBlock * k);
-    const Eigen::Map<const InputVector> u(z + kBlock * k + kNx);
+    const Eigen::Map<const StateVector> x(z + kStage * k);
+    const InputVector u = stage_input(z + kStage * k, face_map_[uz(k)]);
     const StateVector e = x - p_.x_des[uz(k)];
     f += 0.5 * p_.dt * (e.cwiseProduct(e).dot(Eigen::Map<const StateVector>(cfg_.Q.data())) + u.cwiseProduct(u).dot(Rdiag_));
   }
-  const StateVector e = Eigen::Map<const StateVector>(z + kBlock * kKnots) - p_.x_des[uz(kKnots)];
+  const StateVector e = Eigen::Map<const StateVector>(z + kStage * kKnots) - p_.x_des[uz(kKnots)];
   return f + 0.5 * e.dot(Qf_ * e);
 }
 
 void TransitionNlp::gradient(const double* z, double* grad) const {
   const Eigen::Map<const StateVector> Q(cfg_.Q.data());
   for (int k = 0; k < kKnots; ++k) {
-    const Eigen::Map<const StateVector> x(z + kBlock * k);
-    const Eigen::Map<const InputVector> u(z + kBlock * k + kNx);
-    Eigen::Map<StateVector>(grad + kBlock * k) = p_.dt * Q.cwiseProduct(x - p_.x_des[uz(k)]);
-    Eigen::Map<InputVector>(grad + kBlock * k + kNx) = p_.dt * Rdiag_.cwiseProduct(u);
+    const Eigen::Map<const StateVector> x(z + kStage * k);
+    const InputVector u = stage_input(z + kStage * k, face_map_[uz(k)]);
+    Eigen::Map<StateVector>(grad + kStage * k) = p_.dt * Q.cwiseProduct(x - p_.x_des[uz(k)]);
+    const InputVector gu = p_.dt * Rdiag_.cwiseProduct(u);
+    for (int i = 0; i < kLegs; ++i)
+      Eigen::Map<Vec3>(grad + kStage * k + kOffLam + 3 * i) = face_map_[uz(k)][uz(i)].transpose() * gu.segment<3>(kIdxForce + 3 * i);
+    Eigen::Map<Eigen::Matrix<double, 12, 1>>(grad + kStage * k + kOffRate) = gu.segment<12>(kIdxJointVel);
   }
-  Eigen::Map<StateVector>(grad + kBlock * kKnots) = Qf_ * (Eigen::Map<const StateVector>(z + kBlock * kKnots) - p_.x_des[uz(kKnots)]);
+  Eigen::Map<StateVector>(grad + kStage * kKnots) = Qf_ * (Eigen::Map<const StateVector>(z + kStage * kKnots) - p_.x_des[uz(kKnots)]);
 }
 
 void TransitionNlp::constraints(const double* z, double* g) const {
   StateVector f;
   for (int k = 0; k < kKnots; ++k) {
-    const Eigen::Map<const StateVector> x(z + kBlock * k);
-    const Eigen::Map<const InputVector> u(z + kBlock * k + kNx);
-    const Eigen::Map<const StateVector> xn(z + kBlock * (k + 1));
+    const Eigen::Map<const StateVector> x(z + kStage * k);
+    const InputVector u = stage_input(z + kStage * k, face_map_[uz(k)]);
+    const Eigen::Map<const StateVector> xn(z + kStage * (k + 1));
     model_.dynamics(x, u, f, nullptr, nullptr);
     Eigen::Map<StateVector>(g + dyn_row_[uz(k)]) = x + p_.dt * f - xn;
   }
   // Foot positions of every knot (cheap enough to compute for all).
   std::array<std::array<Vec3, kLegs>, kKnots + 1> feet;
-  for (int k = 0; k <= kKnots; ++k) model_.feet(Eigen::Map<const StateVector>(z + kBlock * k), InputVector::Zero(), feet[uz(k)], nullptr);
-  const double mu_p = cfg_.friction / std::sqrt(2.0);
+  for (int k = 0; k <= kKnots; ++k) model_.feet(Eigen::Map<const StateVector>(z + kStage * k), InputVector::Zero(), feet[uz(k)], nullptr);
   for (const Row& rw : rows_) {
     const Vec3& pf = feet[uz(rw.knot)][uz(rw.leg)];
     switch (rw.kind) {
@@ -474,8 +517,8 @@ void TransitionNlp::constraints(const double* z, double* g) const {
         break;
       }
       case Kind::kFriction: {
-        const Vec3 a = pyramid_face(normal_at(p_, rw.knot, rw.leg), mu_p, rw.index);
-        g[rw.row] = a.dot(Eigen::Map<const Vec3>(z + kBlock * rw.knot + kNx + kIdxForce + 3 * rw.leg));
+        const double* w = z + kStage * rw.knot + kOffLam + 3 * rw.leg;
+        g[rw.row] = w[0] + w[1] - w[2];
         break;
       }
     }
@@ -493,11 +536,19 @@ void TransitionNlp::jacobian_values(const double* z, double* values) const {
   StateMatrix A;
   StateInputMatrix B;
   for (int k = 0; k < kKnots; ++k) {
-    const Eigen::Map<const StateVector> x(z + kBlock * k);
-    const Eigen::Map<const InputVector> u(z + kBlock * k + kNx);
+    const Eigen::Map<const StateVector> x(z + kStage * k);
+    const InputVector u = stage_input(z + kStage * k, face_map_[uz(k)]);
     model_.dynamics(x, u, f, &A, &B);
     for (const auto& c : fill_) {
-      const double v = c[1] < kNx ? p_.dt * A(c[0], c[1]) + (c[0] == c[1] ? 1.0 : 0.0) : p_.dt * B(c[0], c[1] - kNx);
+      double v = 0.0;
+      if (c[1] < kNx) {
+        v = p_.dt * A(c[0], c[1]) + (c[0] == c[1] ? 1.0 : 0.0);
+      } else if (c[1] < kOffRate) {  // d f_i / d w_i = M_i
+        const int i = (c[1] - kOffLam) / 3, j = (c[1] - kOffLam) % 3;
+        v = p_.dt * B.block<1, 3>(c[0], kIdxForce + 3 * i).dot(face_map_[uz(k)][uz(i)].col(j));
+      } else {
+        v = p_.dt * B(c[0], kIdxJointVel + c[1] - kOffRate);
+      }
       values[e++] = v;
     }
     for (int r = 0; r < kNx; ++r) values[e++] = -1.0;
@@ -505,7 +556,7 @@ void TransitionNlp::jacobian_values(const double* z, double* values) const {
   // Foot Jacobians of every knot.
   std::array<std::array<Eigen::Matrix<double, 3, kNx>, kLegs>, kKnots + 1> P;
   for (int k = 0; k <= kKnots; ++k) {
-    const Eigen::Map<const StateVector> x(z + kBlock * k);
+    const Eigen::Map<const StateVector> x(z + kStage * k);
     Rotation r;
     control::mpc::rotation_zyx_derivatives(x.segment<3>(kIdxEuler), r.R, r.d);
     for (int i = 0; i < kLegs; ++i) {
@@ -523,7 +574,6 @@ void TransitionNlp::jacobian_values(const double* z, double* values) const {
     for (int c = 0; c < 3; ++c) values[e++] = d(kIdxEuler + c);
     for (int c = 0; c < 3; ++c) values[e++] = d(kIdxJoints + 3 * leg + c);
   };
-  const double mu_p = cfg_.friction / std::sqrt(2.0);
   for (const Row& rw : rows_) {
     switch (rw.kind) {
       case Kind::kNoSlip:
@@ -536,11 +586,11 @@ void TransitionNlp::jacobian_values(const double* z, double* values) const {
       case Kind::kHalfspace:
         put(p_.halfspace[uz(rw.leg)][uz(rw.index)].head<3>().transpose() * P[uz(rw.knot)][uz(rw.leg)], rw.leg, -1);
         break;
-      case Kind::kFriction: {
-        const Vec3 a = pyramid_face(normal_at(p_, rw.knot, rw.leg), mu_p, rw.index);
-        for (int c = 0; c < 3; ++c) values[e++] = a(c);
+      case Kind::kFriction:
+        values[e++] = 1.0;
+        values[e++] = 1.0;
+        values[e++] = -1.0;
         break;
-      }
     }
   }
 }
@@ -576,15 +626,16 @@ void TransitionNlp::hessian_values(const double* z, double obj_factor, const dou
   const double inv_m = 1.0 / model_.mass;
   std::size_t e = 0;
   BlockMatrix H;
+  StageMatrix S;
   for (int k = 0; k <= kKnots; ++k) {
     H.setZero();
-    const Eigen::Map<const StateVector> x(z + kBlock * k);
+    const Eigen::Map<const StateVector> x(z + kStage * k);
     Rotation r;
     rotation_with_second(x.segment<3>(kIdxEuler), r);
     std::array<LegKinematics, kLegs> lk;
     for (int i = 0; i < kLegs; ++i) control::mpc::leg_kinematics(model_.legs[uz(i)], x.segment<3>(kIdxJoints + 3 * i), lk[uz(i)]);
     if (k < kKnots) {
-      const Eigen::Map<const InputVector> u(z + kBlock * k + kNx);
+      const InputVector u = stage_input(z + kStage * k, face_map_[uz(k)]);
       const double* lam = lambda + dyn_row_[uz(k)];
       const Vec3 mu = p_.dt * inv_m * Vec3(lam[kIdxMom], lam[kIdxMom + 1], lam[kIdxMom + 2]);
       const Vec3 nu = p_.dt * Vec3(lam[kIdxPos], lam[kIdxPos + 1], lam[kIdxPos + 2]);
@@ -643,7 +694,19 @@ void TransitionNlp::hessian_values(const double* z, double obj_factor, const dou
     if (k < kKnots) {
       for (int j = 0; j < kNx; ++j) H(j, j) += obj_factor * p_.dt * cfg_.Q[uz(j)];
       for (int j = 0; j < kNu; ++j) H(kNx + j, kNx + j) += obj_factor * p_.dt * Rdiag_(j);
-      for (const auto& c : hfill_) values[e++] = H(c[0], c[1]);
+      // [x u] -> [x w q_j-dot]: f_i = M_i w_i is linear, so the Hessian is T' H T.
+      // (H has no f_i-f_j or f-q_j-dot terms besides the diagonal cost.)
+      S.setZero();
+      S.topLeftCorner<kNx, kNx>() = H.topLeftCorner<kNx, kNx>();
+      for (int i = 0; i < kLegs; ++i) {
+        const FaceMap& G = face_map_[uz(k)][uz(i)];
+        const int fi = kNx + kIdxForce + 3 * i, li = kOffLam + 3 * i;
+        S.block<3, kNx>(li, 0) = G.transpose() * H.block<3, kNx>(fi, 0);
+        S.block<kNx, 3>(0, li) = S.block<3, kNx>(li, 0).transpose();
+        S.block<3, 3>(li, li) = G.transpose() * H.block<3, 3>(fi, fi) * G;
+      }
+      S.block<12, 12>(kOffRate, kOffRate) = H.block<12, 12>(kNx + kIdxJointVel, kNx + kIdxJointVel);
+      for (const auto& c : hfill_) values[e++] = S(c[0], c[1]);
     } else {
       H.topLeftCorner<kNx, kNx>() += obj_factor * Qf_;
       for (const auto& c : hfill_last_) values[e++] = H(c[0], c[1]);
@@ -787,7 +850,9 @@ class IpoptAdapter final : public Ipopt::TNLP {
 }  // namespace
 
 struct SwingTrajectoryOptimizer::Solver {
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> fast;           // small mu_init (SwingToConfig::mu_init), monotone mu
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> fast_adaptive;  // the same, adaptive mu (quality function)
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> conservative;   // Ipopt's default start, the retry
 };
 
 SwingTrajectoryOptimizer::SwingTrajectoryOptimizer(const SrbdModel& model, const SwingToConfig& cfg)
@@ -823,19 +888,37 @@ SwingTrajectoryOptimizer::SwingTrajectoryOptimizer(const SrbdModel& model, const
   }
   Qf_ = P;
 
-  auto& app = solver_->app;
-  app = IpoptApplicationFactory();
-  app->Options()->SetIntegerValue("print_level", cfg_.print_level);
-  app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetStringValue("linear_solver", "mumps");
-  app->Options()->SetStringValue("hessian_approximation", "exact");
-  app->Options()->SetStringValue("mu_strategy", "monotone");
-  app->Options()->SetNumericValue("tol", cfg_.tolerance);
-  app->Options()->SetNumericValue("constr_viol_tol", cfg_.constraint_tolerance);
-  app->Options()->SetIntegerValue("max_iter", cfg_.max_iterations);
-  app->Options()->SetNumericValue("max_cpu_time", cfg_.max_wall_time);
-  app->Options()->SetNumericValue("bound_relax_factor", 0.0);
-  app->Initialize();
+  auto make = [&](bool fast, bool adaptive) {
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+    Ipopt::OptionsList& o = *app->Options();
+    o.SetIntegerValue("print_level", cfg_.print_level);
+    o.SetStringValue("sb", "yes");
+    o.SetStringValue("linear_solver", "mumps");  // the only one in Debian's Ipopt (no HSL, Pardiso, WSMP)
+    o.SetStringValue("hessian_approximation", "exact");
+    o.SetStringValue("mu_strategy", adaptive ? "adaptive" : "monotone");
+    o.SetNumericValue("tol", cfg_.tolerance);
+    o.SetNumericValue("constr_viol_tol", cfg_.constraint_tolerance);
+    o.SetIntegerValue("max_iter", cfg_.max_iterations);
+    o.SetNumericValue("max_cpu_time", cfg_.max_wall_time);
+    o.SetNumericValue("bound_relax_factor", 0.0);
+    if (fast) {
+      o.SetNumericValue("mu_init", cfg_.mu_init);
+      o.SetStringValue("bound_mult_init_method", "mu-based");
+      o.SetNumericValue("constr_mult_init_max", 0.0);  // y = 0: saves a factorisation of the LS system
+      o.SetIntegerValue("mumps_pivot_order", 2);       // AMF: less fill than AMD or MUMPS's choice here
+      o.SetIntegerValue("mumps_scaling", 0);
+      o.SetIntegerValue("mumps_permuting_scaling", 0);
+      // Iterative refinement only when the residual asks for it (Ipopt's residual_ratio_max).
+      o.SetIntegerValue("min_refinement_steps", 0);
+    }
+    // From an empty stream: no ./ipopt.opt of the working directory overrides these options.
+    std::istringstream no_options_file;
+    app->Initialize(no_options_file);
+    return app;
+  };
+  solver_->fast = make(true, false);
+  solver_->fast_adaptive = make(true, true);
+  if (cfg_.conservative_retry) solver_->conservative = make(false, false);
 }
 
 SwingTrajectoryOptimizer::~SwingTrajectoryOptimizer() = default;
@@ -1072,27 +1155,42 @@ bool SwingTrajectoryOptimizer::solve(const TransitionProblem& p, TransitionResul
   r.transition = p.transition;
   r.dt = p.dt;
   r.contact = p.contact;
+  r.retried = false;
   const TransitionNlp nlp(model_, cfg_, Qf_, p);
-  Ipopt::SmartPtr<IpoptAdapter> tnlp = new IpoptAdapter(nlp);
   const auto t0 = std::chrono::steady_clock::now();
-  const Ipopt::ApplicationReturnStatus s = solver_->app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
+  int iterations = 0;
+  auto attempt = [&](Ipopt::IpoptApplication& app) {
+    Ipopt::SmartPtr<IpoptAdapter> tnlp = new IpoptAdapter(nlp);
+    const Ipopt::ApplicationReturnStatus st = app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
+    iterations += tnlp->iterations();
+    r.cost = tnlp->cost();
+    nlp.unpack(tnlp->solution().data(), r.x, r.u);
+    r.max_violation = max_violation(model_, cfg_, p, r.x, r.u);
+    return st;
+  };
+  // A guess that nearly satisfies the constraints (at rest, chained): monotone mu, the cheapest
+  // per iteration; further off (a moving start state): adaptive mu, far fewer iterations there.
+  const bool near = max_violation(model_, cfg_, p, p.x_guess, p.u_guess) <= cfg_.monotone_guess_violation;
+  Ipopt::ApplicationReturnStatus s = attempt(near ? *solver_->fast : *solver_->fast_adaptive);
+  if ((s != Ipopt::Solve_Succeeded || !(r.max_violation <= cfg_.accept_violation)) && Ipopt::IsValid(solver_->conservative)) {
+    r.retried = true;
+    s = attempt(*solver_->conservative);
+  }
   r.solve_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.ipopt_status = static_cast<int>(s);
   r.ipopt_status_name = ipopt_status_name(s);
-  r.iterations = tnlp->iterations();
-  r.cost = tnlp->cost();
-  nlp.unpack(tnlp->solution().data(), r.x, r.u);
-  r.max_violation = max_violation(model_, cfg_, p, r.x, r.u);
+  r.iterations = iterations;
   const std::string tr = "transition " + std::to_string(p.transition) + " -> " + std::to_string(p.transition + 1);
   if (s != Ipopt::Solve_Succeeded) {
     r.status = SolveStatus::kNotConverged;
     r.message = tr + ": Ipopt returned " + r.ipopt_status_name + " after " + std::to_string(r.iterations) + " iterations (" +
-                std::to_string(r.solve_ms) + " ms)";
+                std::to_string(r.solve_ms) + " ms" + (r.retried ? ", fast start and conservative retry" : "") + ")";
     return false;
   }
   if (!(r.max_violation <= cfg_.accept_violation)) {
     r.status = SolveStatus::kViolated;
-    r.message = tr + ": Ipopt reported success but a constraint is violated by " + std::to_string(r.max_violation);
+    r.message = tr + ": Ipopt reported success but a constraint is violated by " + std::to_string(r.max_violation) +
+                (r.retried ? " (fast start and conservative retry)" : "");
     return false;
   }
   r.status = SolveStatus::kSuccess;

@@ -1,7 +1,8 @@
 #pragma once
 // Swing trajectory optimisation (paper Sec. V-D, eq. whole_to): one nonlinear program per transition
 // between consecutive stances of a msg::FootholdPlan, solved by Ipopt (MUMPS) with exact sparse
-// Jacobians and Hessians of the Lagrangian (analytic), warm-started from a spline guess.
+// Jacobians and Hessians of the Lagrangian (analytic), warm-started from a spline guess with a
+// small initial barrier (SwingToConfig::mu_init; a conservative retry on failure).
 //
 //   SwingTrajectoryOptimizer to(srbd, SwingToConfig{});
 //   TransitionResult r;
@@ -17,7 +18,9 @@
 //                                                                fixed by x_0)
 //        touchdown knot of a swing foot: n'p_i = d + r_foot (on the region's plane) and
 //                                        a_h'p_i + b_h >= 0 (the boundary half-spaces, shrunk by a margin)
-//        stance feet: the friction pyramid mu_p n'f +- t_j'f >= 0 (mu_p = mu / sqrt 2, inside the cone)
+//        stance feet: the friction pyramid mu_p n'f +- t_j'f >= 0 (mu_p = mu / sqrt 2, inside the cone),
+//                     in the NLP as face coordinates w = M^-1 f: three faces are the bounds w >= 0,
+//                     the fourth one row (one slack per leg and knot instead of four)
 //        swing feet: f_i = 0;  joint position limits (with a margin) and velocity limits.
 // Qf: the solution of the discrete-time LQR Riccati equation of the model linearised at the
 // nominal stance (standing, weight shared by the four feet), computed once at construction.
@@ -71,10 +74,26 @@ struct SwingToConfig {
   double R_joint_rate = 0.05;
   // Ipopt.
   int max_iterations = 200;
-  double tolerance = 1e-8;          // Ipopt's tol
+  double tolerance = 1e-7;          // Ipopt's tol (optimality; feasibility is constraint_tolerance)
   double constraint_tolerance = 1e-9;  // Ipopt's constr_viol_tol (unscaled)
   double max_wall_time = 2.0;       // s of CPU time per transition (Ipopt max_cpu_time)
   int print_level = 0;
+  // Speed (issue 10): the spline guess is close to the optimum and far inside the friction
+  // pyramids, so the barrier starts small (mu_init, bound multipliers mu_init / slack, zero
+  // constraint multipliers): 3 iterations instead of 14 on the static walks. Each iteration is
+  // one MUMPS factorisation of the KKT system (AMF ordering, no scaling: the system is well
+  // scaled and the matching-based scaling costs more than it saves).
+  double mu_init = 1e-6;
+  // The barrier update of that fast start: monotone (the cheapest per iteration) when the guess
+  // violates the constraints by at most this (max_violation of x_guess, u_guess: starts at rest,
+  // chained transitions, about 0.01); adaptive (Ipopt's quality function, extra back-solves per
+  // iteration) above, e.g. from a moving start state (at 0.3 m/s: 11-16 iterations, where the
+  // monotone fast start needs 15-34 and Ipopt's default start 20-27).
+  double monotone_guess_violation = 0.05;
+  // A transition the fast start does not solve (or whose re-check fails) is solved once more
+  // with Ipopt's conservative start (mu_init 0.1, constant bound multipliers, least-squares
+  // constraint multipliers, MUMPS's automatic ordering and scaling).
+  bool conservative_retry = true;
   // Accepted only when the solver says so AND the independent re-check finds every constraint
   // within this (the "never hand back a non-converged trajectory" rule).
   double accept_violation = 1e-7;
@@ -118,8 +137,9 @@ struct TransitionResult {
   int ipopt_status = 0;              // Ipopt::ApplicationReturnStatus
   std::string ipopt_status_name;     // e.g. "Solve_Succeeded", "Maximum_Iterations_Exceeded"
   std::uint32_t transition = 0;      // stance index i of the transition i -> i + 1
-  int iterations = 0;
-  double solve_ms = 0.0;
+  int iterations = 0;                // Ipopt iterations, both attempts together when retried
+  bool retried = false;              // the fast start failed; this is the conservative attempt
+  double solve_ms = 0.0;             // both attempts together when retried
   double cost = 0.0;
   double max_violation = 0.0;        // independent re-check (dynamics, equalities, inequalities)
   std::string message;               // what went wrong, naming the transition
@@ -135,8 +155,10 @@ struct TransitionResult {
 double max_violation(const control::mpc::SrbdModel& model, const SwingToConfig& cfg, const TransitionProblem& p,
                      const std::array<StateVector, kKnots + 1>& x, const std::array<InputVector, kKnots>& u);
 
-// The NLP of one subproblem: variables z = [x_0 u_0 x_1 u_1 ... x_{N-1} u_{N-1} x_N], the
-// constraints in knot order. Exposed for the derivative tests; the solver wraps it in a TNLP.
+// The NLP of one subproblem: variables z = [x_0 w_0 x_1 w_1 ... x_{N-1} w_{N-1} x_N] with
+// w_k = [the stance forces in face coordinates (3 per leg, f_i = M_i w_i), q_j-dot_k] (unpack()
+// gives u_k = [f, q_j-dot]); the constraints in knot order. Exposed for the derivative tests; the
+// solver wraps it in a TNLP.
 class TransitionNlp {
  public:
   TransitionNlp(const control::mpc::SrbdModel& model, const SwingToConfig& cfg, const StateMatrix& Qf,
@@ -173,13 +195,13 @@ class TransitionNlp {
   int n_ = 0, m_ = 0;
   std::vector<int> dyn_row_;             // first row of knot k's dynamics
   std::vector<Row> rows_;
-  std::vector<std::array<int, 2>> fill_;  // dynamics Jacobian pattern: (row, col) within [x_k u_k]
+  std::vector<std::array<int, 2>> fill_;  // dynamics Jacobian pattern: (row, col) within [x_k w_k]
   std::vector<int> jrow_, jcol_;
   std::vector<int> hrow_, hcol_;
-  std::vector<std::array<int, 2>> hfill_;  // per-knot Hessian pattern (r >= c) within [x_k u_k]
+  std::vector<std::array<int, 2>> hfill_;  // per-knot Hessian pattern (r >= c) within [x_k w_k]
   std::vector<std::array<int, 2>> hfill_last_;
   Eigen::Matrix<double, kNu, 1> Rdiag_;
-  std::array<std::array<Eigen::Vector3d, 2>, kLegs> tangent_{};
+  std::vector<std::array<Eigen::Matrix3d, kLegs>> face_map_;  // per knot and leg: f = M w (face coordinates)
 };
 
 class SwingTrajectoryOptimizer {
@@ -217,7 +239,7 @@ class SwingTrajectoryOptimizer {
                             const std::array<Eigen::Vector3d, kLegs>& feet, Eigen::Matrix<double, 12, 1>& q) const;
 
  private:
-  struct Solver;  // the Ipopt application, created once
+  struct Solver;  // the Ipopt applications (fast and conservative start), created once
   control::mpc::SrbdModel model_;
   SwingToConfig cfg_;
   StateMatrix Qf_ = StateMatrix::Identity();

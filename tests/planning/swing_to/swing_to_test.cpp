@@ -143,10 +143,12 @@ TEST_P(SwingToPlans, EveryKnotSatisfiesTheModelAndTheRegions) {
     if (i > 0) {
       EXPECT_EQ((r->x[0] - results[i - 1].x[uz(kKnots)]).cwiseAbs().maxCoeff(), 0.0) << "chained";
     }
-    std::printf("%s %s transition %zu: %s (%s), %d iterations, %.1f ms, cost %.4g, re-check %.2e\n", cs.robot,
-                cs.stones ? "stones" : "flat", i, to_string(r->status), r->ipopt_status_name.c_str(), r->iterations, r->solve_ms,
-                r->cost, r->max_violation);
+    std::printf("%s %s transition %zu: %s (%s%s), %d iterations, %.1f ms, cost %.4g, re-check %.2e\n", cs.robot,
+                cs.stones ? "stones" : "flat", i, to_string(r->status), r->ipopt_status_name.c_str(),
+                r->retried ? ", conservative retry" : "", r->iterations, r->solve_ms, r->cost, r->max_violation);
     ASSERT_TRUE(ok) << r->message;
+    // The fast start (small mu_init) solves these plans by itself: a retry means it regressed.
+    EXPECT_FALSE(r->retried) << "transition " << i << " needed the conservative retry";
     const CheckReport c = check(rb.srbd, cfg, sc.plan, *sc.regions, *r);
     EXPECT_LT(c.dynamics, 1e-6);
     EXPECT_LT(c.slip, 1e-6);
@@ -266,6 +268,17 @@ TEST(SwingToFailures, NonConvergedSolveCarriesIpoptStatusAndTransition) {
   EXPECT_EQ(r->transition, 1u);
   EXPECT_NE(r->message.find("transition 1 -> 2"), std::string::npos) << r->message;
   EXPECT_FALSE(r->ok());
+  // The fast start failed, so the conservative start was tried too (and failed as well).
+  EXPECT_TRUE(r->retried);
+  EXPECT_EQ(r->iterations, 4) << "two attempts of max_iterations = 2";
+  EXPECT_NE(r->message.find("conservative retry"), std::string::npos) << r->message;
+  // Without the retry: one attempt.
+  cfg.conservative_retry = false;
+  SwingTrajectoryOptimizer once(rb.srbd, cfg);
+  EXPECT_FALSE(once.solve(sc.plan, 1, *sc.regions, *r));
+  EXPECT_EQ(r->ipopt_status_name, "Maximum_Iterations_Exceeded");
+  EXPECT_FALSE(r->retried);
+  EXPECT_EQ(r->iterations, 2);
 }
 
 TEST(SwingToFailures, UnreachableStanceAndBadInputAreRefusedBeforeSolving) {
@@ -288,6 +301,30 @@ TEST(SwingToFailures, UnreachableStanceAndBadInputAreRefusedBeforeSolving) {
   EXPECT_FALSE(to.solve(bad, 0, *sc.regions, *r));
   EXPECT_EQ(r->status, SolveStatus::kBadInput);
   EXPECT_NE(r->message.find("region id"), std::string::npos) << r->message;
+}
+
+// A moving start state (the measured one, as the stack passes it) puts the spline guess off by
+// about its velocity: the fast start then uses the adaptive barrier and still converges by itself.
+TEST(SwingToStart, MovingStartConvergesWithoutTheRetry) {
+  Robot rb("go2");
+  SwingTrajectoryOptimizer to(rb.srbd, SwingToConfig{});
+  const testing::PlanScene sc = testing::static_walk(rb.srbd, true, 0.08, 3);
+  auto p = std::make_unique<TransitionProblem>();
+  SolveStatus st;
+  std::string why;
+  ASSERT_TRUE(to.setup(sc.plan, 0, *sc.regions, *p, st, why)) << why;
+  StateVector x0 = p->x_init;
+  x0(0) = 0.3;    // v_G (m/s)
+  x0(1) = -0.15;
+  x0(3) = 0.06;   // k / m
+  x0(5) = -0.09;
+  auto r = std::make_unique<TransitionResult>();
+  ASSERT_TRUE(to.solve(sc.plan, 0, *sc.regions, *r, &x0)) << r->message;
+  std::printf("moving start: %d iterations, %.1f ms, re-check %.2e\n", r->iterations, r->solve_ms, r->max_violation);
+  EXPECT_FALSE(r->retried);
+  EXPECT_LT(r->iterations, 30);
+  EXPECT_LE(r->max_violation, 1e-7);
+  EXPECT_EQ((r->x[0] - x0).cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(SwingToSplines, SwingSplineIsAtRestAtItsEndsAndApex) {
