@@ -10,13 +10,11 @@ estimator: ground_truth
 executive:
   mode: deterministic
 region_source: world              # perception (egocan -> regions) | world (sim: exact geometry)
-planning: planning.yaml
+planning: planning_stepping_stones.yaml  # planning.yaml with four deviations for the stones (its header)
 walking:
   gaits: gaits.yaml
   reference: swing_to             # twist (operator twist, MPC footholds) | swing_to (the planner's)
   transitions: 5                  # stance transitions per swing-TO reference (1..5)
-  plan_gait: static_walk          # the planner's swing sets (planning.yaml's standing trot sags
-                                  # and slips on the ramp: see config/README.md)
   regions: true                   # the MPC's touchdowns constrained to the planned regions
 camera_rate_hz: -1                # no camera: nothing perceives in this run
 seed: 1

@@ -41,7 +41,7 @@ StackConfig load_stack_config(const std::string& path) {
     }
   }
   if (auto w = root.find("walking")) {
-    w->expect_only({"gaits", "gait", "speed", "regions", "reference", "transitions", "plan_gait"});
+    w->expect_only({"gaits", "gait", "speed", "regions", "reference", "transitions"});
     c.walking = true;
     c.gaits_yaml = config::resolve_path(*w, w->get_string_or("gaits", "gaits.yaml"));
     if (!std::filesystem::exists(c.gaits_yaml)) {
@@ -54,7 +54,6 @@ StackConfig load_stack_config(const std::string& path) {
     c.walk_on_regions = w->get_bool_or("regions", true);
     c.walk_reference = w->get_enum_or("reference", "twist", {"twist", "swing_to"});
     c.swing_to_transitions = static_cast<int>(w->get_int_or("transitions", 4, 1, 5));
-    if (w->find("plan_gait")) c.plan_gait = w->get_enum("plan_gait", {"standing_trot", "trot", "static_walk"});
     if (c.walk_reference == "swing_to" && c.planning_yaml.empty()) {
       w->at("reference").fail("swing_to needs the foothold planner: give the `planning` key");
     }

@@ -36,7 +36,6 @@ struct StackConfig {
   // swing_to: the foothold planner's stances, through the swing TO, are the MPC's reference.
   std::string walk_reference = "twist";
   int swing_to_transitions = 4;  // stance transitions per swing-TO reference (swing_to)
-  std::string plan_gait;         // the foothold planner's swing-set cycle ("": planning.yaml's)
   std::string report_dir;    // where run writes its report ("" = none)
   std::string record_path;   // record: the HAL traffic into this .qlog ("" = no recording)
   std::string replay_log;    // hal: replay, the log it serves (set by `quadpips replay`)

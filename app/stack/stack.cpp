@@ -869,9 +869,6 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
       tp.max_time_ms = 0;
       fp.max_time_ms = 0;
     }
-    if (cfg.plan_gait == "standing_trot") fp.gait = planning::Gait::kStandingTrot;
-    if (cfg.plan_gait == "trot") fp.gait = planning::Gait::kTrot;
-    if (cfg.plan_gait == "static_walk") fp.gait = planning::Gait::kStaticWalk;
     s.torso = std::make_unique<TorsoSearchTask>(*s.ch, tp);
     s.footholds = std::make_unique<FootholdSearchTask>(*s.ch, fp);
     s.ex.bind("torso_search", s.torso.get());

@@ -173,10 +173,11 @@ FootholdSearchParams FootholdSearchParams::from_config(const config::Node& root,
   FootholdSearchParams p;
   const config::Node fs = root.at("foothold_search");
   fs.expect_only({"gait", "acyclic", "goal_tolerance", "step_cost", "heuristic_weight", "max_expansions", "max_nodes",
-                  "max_time_ms"});
+                  "max_time_ms", "reach_frame"});
   const std::string gait = fs.get_enum("gait", {"standing_trot", "trot", "static_walk"});
   p.gait = gait == "trot" ? Gait::kTrot : gait == "static_walk" ? Gait::kStaticWalk : Gait::kStandingTrot;
   p.acyclic = fs.get_bool("acyclic");
+  p.reach_at_touchdown = fs.get_enum_or("reach_frame", "liftoff", {"liftoff", "touchdown"}) == "touchdown";
   p.goal_tolerance = fs.get_double("goal_tolerance", 0.0, 10.0);
   p.step_cost = fs.get_double("step_cost", 0.0, 10.0);
   p.heuristic_weight = fs.get_double("heuristic_weight", 1.0, 10.0);
@@ -337,6 +338,14 @@ struct FootholdSearch::Impl {
     ++stats.candidates;
     Vec3 t, x, z;
     if (!nominal_torso(f, t, x, z) || !stable(f, x, z)) return;  // stance stability
+    if (p.reach_at_touchdown) {  // reachability of each swing foot from the new stance's torso
+      const Vec3 y = z.cross(x);
+      for (std::size_t leg = 0; leg < kLegs; ++leg) {
+        if (f[leg] == u.foot[leg]) continue;
+        const Vec3 rel = point[f[leg]] - t;
+        if (!p.reach.contains(leg, {x.dot(rel), y.dot(rel), z.dot(rel)})) return;
+      }
+    }
     const double gv = u.g + (t - u.torso).norm() + p.step_cost;
     const std::uint64_t key = key_of(f, next_phase);
     HashEntry& e = slot(key);
@@ -398,7 +407,7 @@ struct FootholdSearch::Impl {
           const Vec3 d = point[rs] - lift;
           if (d.squaredNorm() > swing2) return;  // swing distance
           const Vec3 rel = point[rs] - u.torso;
-          if (!p.reach.contains(leg, {u.x_axis.dot(rel), y_axis.dot(rel), u.z_axis.dot(rel)})) return;
+          if (!p.reach_at_touchdown && !p.reach.contains(leg, {u.x_axis.dot(rel), y_axis.dot(rel), u.z_axis.dot(rel)})) return;
           cand[s][n++] = static_cast<std::uint16_t>(r);
         });
         n_cand[s] = n;

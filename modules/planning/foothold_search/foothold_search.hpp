@@ -11,7 +11,8 @@
 //                     RF+LH; static walk: LH, LF, RH, RF); acyclic mode: any diagonal pair or
 //                     single foot;
 //   reachability      each touchdown region's pose lies inside the foot's superquadric (eq.
-//                     superquadrics) placed in the current nominal torso frame; it differs from
+//                     superquadrics) placed in the current nominal torso frame (or, with
+//                     reach_at_touchdown, in the new stance's); it differs from
 //                     the region the foot lifts off and from every other stance foot's region;
 //   stance stability  in the new full stance, |w - w_ideal| / w_ideal < eps_w for the front and
 //                     hind widths and |l - l_ideal| / l_ideal < eps_l for the left and right
@@ -95,6 +96,11 @@ struct FootholdSearchParams {
   SuperquadricReach reach{};
   Gait gait = Gait::kStandingTrot;
   bool acyclic = false;
+  // Reachability in the current nominal torso frame, where the feet lift off (the paper), or in
+  // the new stance's, where they touch down (the swing TO moves the torso across the transition,
+  // so touchdown is where the leg must reach; lets a short robot cross stones pitched at half
+  // its body length, where lift-off reach deadlocks).
+  bool reach_at_touchdown = false;
   double goal_tolerance = 0.25;         // m
   double step_cost = 0.01;              // m per transition
   double heuristic_weight = 1.0;        // 1: A* (optimal); > 1: weighted A*, cost <= weight x optimal

@@ -6,5 +6,5 @@ if(TARGET quadpips_hal_sim)
 endif()
 # The swing-TO walk (walking.reference: swing_to) on the ramped stepping stones.
 if(TARGET quadpips_hal_sim)
-  quadpips_test(NAME app_stack_swing_to_test SOURCES stack_swing_to_test.cpp DEPS quadpips_stack LABELS stack swing_to sim TIMEOUT 600)
+  quadpips_test(NAME app_stack_swing_to_test SOURCES stack_swing_to_test.cpp DEPS quadpips_cli LABELS stack swing_to sim TIMEOUT 600)
 endif()

@@ -81,6 +81,13 @@ TEST(FootholdSearchConfig, BadFilesNameTheKey) {
   EXPECT_NE(e.find("semi_axes"), std::string::npos) << e;
   e = load_error(text, "spot");
   EXPECT_NE(e.find("no robot 'spot'"), std::string::npos) << e;
+  e = load_error(replace(text, "gait: standing_trot", "reach_frame: sideways\n  gait: standing_trot"));
+  EXPECT_NE(e.find("foothold_search.reach_frame"), std::string::npos) << e;
+  EXPECT_FALSE(go2().reach_at_touchdown) << "the paper's lift-off reach by default";
+  const auto stones = FootholdSearchParams::load(scenes::planning_config_path().substr(0, scenes::planning_config_path().size() - 5) +
+                                                     "_stepping_stones.yaml", "go2");
+  EXPECT_TRUE(stones.reach_at_touchdown);
+  EXPECT_EQ(stones.gait, Gait::kStaticWalk);
 }
 
 TEST(SuperquadricReach, MatchesTheIndependentImplementation) {
@@ -219,6 +226,80 @@ TEST(FootholdSearch, CostEqualsExhaustiveSearchOnSmallInstances) {
   std::printf("oracle: %d of 45 feasible, %d compared, %d with >= 3 transitions\n", feasible, compared, long_plans);
   EXPECT_GE(compared, 15);
   EXPECT_GE(long_plans, 3);
+}
+
+// reach_frame: touchdown (reach from the new stance's torso) against the same exhaustive oracle.
+TEST(FootholdSearch, TouchdownReachCostEqualsExhaustiveSearch) {
+  int compared = 0;
+  for (std::uint32_t seed = 0; seed < 15; ++seed) {
+    FootholdSearchParams p = go2();
+    p.reach_at_touchdown = true;
+    p.goal_tolerance = 0.04;
+    p.heuristic_weight = 1.0;
+    p.max_time_ms = 0;
+    p.max_expansions = 1000000;
+    p.gait = seed % 2 == 1 ? Gait::kStaticWalk : Gait::kStandingTrot;
+    SmallInstance inst = small_instance(seed, 0.0);
+    check::Torso t0;
+    ASSERT_TRUE(check::nominal_torso(*inst.regions, inst.req.start, p.nominal_torso_height, t0));
+    inst.req.local_goal.translation[2] = t0.p.z();
+    FootholdSearch search(p);
+    msg::FootholdPlan plan;
+    search.plan(*inst.regions, inst.req, plan);
+    ASSERT_EQ(check::check_plan(*inst.regions, p, inst.req, plan).error, "") << "seed " << seed;
+    const check::OracleResult o = check::exhaustive(*inst.regions, p, inst.req, 4);
+    if (plan.status == msg::PlanStatus::kReachedGoal && plan.count <= 5) {
+      ASSERT_TRUE(std::isfinite(o.cost)) << "seed " << seed;
+      EXPECT_NEAR(search.stats().plan_cost, o.cost, 1e-9) << "seed " << seed;
+      ++compared;
+    } else if (plan.status != msg::PlanStatus::kReachedGoal) {
+      EXPECT_FALSE(std::isfinite(o.cost)) << "seed " << seed << ": the oracle found a plan A* did not";
+    }
+  }
+  EXPECT_GE(compared, 5);
+}
+
+// Two columns of stones at 0.22 m pitch (about half the Go2's body length, the ramped stepping
+// stones world's): with lift-off reach the torso sits midway between rows two apart and no foot
+// can move (front: 0.44 m ahead of the 0.425 m reach; hind: at the torso, not behind it); with
+// touchdown reach the static walk crosses.
+TEST(FootholdSearch, StonesAtHalfABodyLengthNeedTouchdownReach) {
+  auto regions = std::make_unique<msg::PlanarRegions>();
+  for (int row = 0; row < 10; ++row) {
+    for (const double y : {-0.14, 0.14}) scenes::add_rect(*regions, 0.22 * row, y, 0.0, 0.0, 0.1, 0.1);
+  }
+  auto stone = [&](int row, double y) {
+    for (std::uint32_t i = 0; i < regions->count; ++i) {
+      const auto& t = regions->regions[i].world_T_region.translation;
+      if (std::abs(t[0] - 0.22 * row) < 1e-9 && std::abs(t[1] - y) < 1e-9) return i;
+    }
+    return 0u;
+  };
+  FootholdRequest req;
+  const std::array<std::pair<int, double>, 4> feet{{{2, 0.14}, {2, -0.14}, {0, 0.14}, {0, -0.14}}};  // LF RF LH RH
+  for (std::size_t leg = 0; leg < 4; ++leg) {
+    const auto& g = regions->regions[stone(feet[leg].first, feet[leg].second)];
+    req.start.in_contact[leg] = true;
+    req.start.foot[leg] = g.world_T_region.translation;
+    req.start.region[leg] = g.id;
+  }
+  FootholdSearchParams p = go2();
+  p.gait = Gait::kStaticWalk;
+  p.max_time_ms = 0;
+  req.local_goal = scenes::pose_xy_yaw(1.3, 0.0, p.nominal_torso_height, 0.0);
+  msg::FootholdPlan plan;
+  {
+    FootholdSearch liftoff(p);
+    liftoff.plan(*regions, req, plan);
+    EXPECT_EQ(plan.status, msg::PlanStatus::kNoPlan);
+    EXPECT_EQ(plan.count, 1u) << "no first step";
+  }
+  p.reach_at_touchdown = true;
+  FootholdSearch touchdown(p);
+  touchdown.plan(*regions, req, plan);
+  EXPECT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(touchdown.stats().outcome);
+  EXPECT_EQ(check::check_plan(*regions, p, req, plan).error, "");
+  EXPECT_GE(plan.count, 9u);
 }
 
 // ----------------------------------------------------------------------------- behaviour

@@ -109,6 +109,10 @@ const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchPa
   if (moved == 0) return "no foot moved";
   Torso ta, tb;
   if (!nominal_torso(r, a, p.nominal_torso_height, ta)) return "degenerate stance before the transition";
+  // Reach from the lift-off stance's torso (the paper), or the touchdown stance's.
+  const bool tb_ok = nominal_torso(r, b, p.nominal_torso_height, tb);
+  if (p.reach_at_touchdown && !tb_ok) return "degenerate stance after the transition";
+  const Torso& tr = p.reach_at_touchdown ? tb : ta;
   for (std::size_t leg = 0; leg < 4; ++leg) {
     if (!b.in_contact[leg]) return "a foot is not in contact in a full stance";
     if (!(moved & (1u << leg))) {
@@ -127,8 +131,8 @@ const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchPa
         return "two feet share a region";
       }
     }
-    const Eigen::Vector3d d = v3(b.foot[leg]) - ta.p;
-    const Eigen::Vector3d local(ta.x.dot(d), ta.y.dot(d), ta.z.dot(d));
+    const Eigen::Vector3d d = v3(b.foot[leg]) - tr.p;
+    const Eigen::Vector3d local(tr.x.dot(d), tr.y.dot(d), tr.z.dot(d));
     if (!in_superquadric(p, leg, local)) {
       if (detail != nullptr) {
         std::ostringstream s;
@@ -143,7 +147,7 @@ const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchPa
       return "a swing is longer than d_max_swing";
     }
   }
-  if (!nominal_torso(r, b, p.nominal_torso_height, tb)) return "degenerate stance after the transition";
+  if (!tb_ok) return "degenerate stance after the transition";
   if (!stable(p, b, tb)) return "the stance after the transition violates the stance-stability bounds";
   return nullptr;
 }
