@@ -4,7 +4,7 @@
 superpixels:
   max_abs_y: 1.0               # m, kept: |y| in (0, max_abs_y]
   min_normal_up: 0.9           # kept: n . (0, -1, 0) >= this (the paper's text: 0.5; authors: 0.9)
-  accept_unknown_label: true   # keep unlabelled pixels: the stack runs no steppability task yet (the paper: false)
+  accept_unknown_label: false  # drop pixels still unlabelled (the paper); the steppability row labels them at 5 Hz
   default_ground: true         # never-observed pixels take the start floor (Sec. IV-D2)
   default_ground_depth: 0.337  # m below the camera at the first update (Go2 standing)
   default_ground_radius: 0.5   # m around the start: its own stance (1 m made regions over pits, 0.3 left the foothold search no start stance); 0 = everywhere (the paper)
@@ -29,6 +29,7 @@ superpixels:
   min_support: 12              # px, smallest segment
   warm_start: true             # seed from the previous update's clusters moved by T_move
   warm_n_iter: 2               # SLIC rounds of a warm-started update
+  warm_hysteresis: 0.2         # warm start: the d_w, d_c terms of a pixel's previous cluster scaled by 1 - this (0 = off)
 regions:
   inset: 0.0                   # m, real edges move in by this (Go2: foot 0.022 + margin); 0 = off
   probe: 0.01                  # m, how far outside an edge the support test looks
@@ -36,6 +37,8 @@ regions:
   grow_internal: true          # internal edges move out by half a pixel (seamless tiling)
   min_area: 0.0004             # m^2, smaller regions are dropped
   max_vertices: 24             # per region (<= 24, the message)
+  crease_deg: 4                # deg, nearby segments whose normals differ more are cut at their planes' line; 0 = off
+  crease_reach: 0.05           # m, that line lies within this of the other segment's hull
 elevation_map:
   resolution: 0.04             # m per cell
   size: 80                     # cells per side (3.2 m), centred on the camera

@@ -157,7 +157,8 @@ bool write_region(const PlaneBasis& basis, const Vec2* poly, std::size_t n, std:
 // ---------------------------------------------------------------- regions from superpixels
 
 RegionsConfig regions_config_from_yaml(const config::Node& map) {
-  map.expect_only({"inset", "probe", "support_tolerance", "grow_internal", "min_area", "max_vertices"});
+  map.expect_only({"inset", "probe", "support_tolerance", "grow_internal", "min_area", "max_vertices",
+                   "crease_deg", "crease_reach"});
   RegionsConfig c;
   c.inset = static_cast<float>(map.get_double_or("inset", c.inset, 0.0, 0.5));
   c.probe = static_cast<float>(map.get_double_or("probe", c.probe, 0.0, 0.5));
@@ -167,6 +168,8 @@ RegionsConfig regions_config_from_yaml(const config::Node& map) {
   c.min_area = map.get_double_or("min_area", c.min_area, 0.0, 10.0);
   c.max_vertices = static_cast<int>(map.get_int_or("max_vertices", c.max_vertices, 3,
                                                    static_cast<std::int64_t>(msg::kMaxRegionVertices)));
+  c.crease_deg = static_cast<float>(map.get_double_or("crease_deg", c.crease_deg, 0.0, 90.0));
+  c.crease_reach = static_cast<float>(map.get_double_or("crease_reach", c.crease_reach, 0.0, 1.0));
   return c;
 }
 
@@ -186,6 +189,9 @@ ConvexRegions::ConvexRegions(const RegionsConfig& cfg)
       pool_(std::make_unique<std::int32_t[]>(msg::EgocanFloorImage::kPixels)),
       pts_(std::make_unique<Vec2[]>(msg::EgocanFloorImage::kPixels)),
       hull_(std::make_unique<Vec2[]>(msg::EgocanFloorImage::kPixels + 1)),
+      hull_off_(std::make_unique<std::int32_t[]>(Superpixels::kMaxSegments + 1)),
+      basis_(std::make_unique<PlaneBasis[]>(Superpixels::kMaxSegments)),
+      radius_(std::make_unique<double[]>(Superpixels::kMaxSegments)),
       poly_a_(std::make_unique<Vec2[]>(msg::EgocanFloorImage::kPixels + 8)),
       poly_b_(std::make_unique<Vec2[]>(msg::EgocanFloorImage::kPixels + 8)) {
   cfg_.max_vertices = std::clamp(cfg_.max_vertices, 3, static_cast<int>(msg::kMaxRegionVertices));
@@ -234,13 +240,14 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
   const Eigen::Matrix3d Rt = R.transpose();
   const double tol = cfg_.support_tolerance;
 
-  for (std::size_t s = 0; s < S && out.count < msg::kMaxRegions; ++s) {
+  // Pass 1: every segment's plane frame and hull (the crease test needs its neighbours').
+  hull_off_[0] = 0;
+  for (std::size_t s = 0; s < S; ++s) {
     const SuperpixelCluster& g = sp.segment(s);
     const Eigen::Vector3d pE = g.p.cast<double>();
     const Eigen::Vector3d nE = g.n.cast<double>().normalized();
-    const PlaneBasis basis = plane_basis(R * pE + wTe.translation, R * nE);
-    const Eigen::Vector3d e1E = Rt * basis.e1, e2E = Rt * basis.e2;
-
+    basis_[s] = plane_basis(R * pE + wTe.translation, R * nE);
+    const Eigen::Vector3d e1E = Rt * basis_[s].e1, e2E = Rt * basis_[s].e2;
     const auto begin = static_cast<std::size_t>(count_[s]);
     const auto m = static_cast<std::size_t>(count_[s + 1]) - begin;
     for (std::size_t j = 0; j < m; ++j) {
@@ -248,7 +255,28 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
       const Eigen::Vector3d d = sp.point(i).cast<double>() - pE;
       pts_[j] = Vec2(e1E.dot(d), e2E.dot(d));
     }
-    const std::size_t nh = convex_hull(pts_.get(), m, hull_.get());
+    Vec2* hull = hull_.get() + hull_off_[s];
+    std::size_t nh = convex_hull(pts_.get(), m, hull);
+    if (nh < 3) nh = 0;
+    double r2 = 0;
+    for (std::size_t k = 0; k < nh; ++k) r2 = std::max(r2, hull[k].squaredNorm());
+    radius_[s] = std::sqrt(r2);
+    hull_off_[s + 1] = hull_off_[s] + static_cast<std::int32_t>(nh);
+  }
+
+  const double cos_crease = std::cos(static_cast<double>(cfg_.crease_deg) * 0.017453292519943295);
+  const bool creases = cfg_.crease_deg > 0.0f;
+  const int near_px = std::max(1, static_cast<int>(std::lround(sp.grid_step())));
+  const double reach = cfg_.crease_reach;
+
+  for (std::size_t s = 0; s < S && out.count < msg::kMaxRegions; ++s) {
+    const SuperpixelCluster& g = sp.segment(s);
+    const Eigen::Vector3d pE = g.p.cast<double>();
+    const Eigen::Vector3d nE = g.n.cast<double>().normalized();
+    const PlaneBasis& basis = basis_[s];
+    const Eigen::Vector3d e1E = Rt * basis.e1, e2E = Rt * basis.e2;
+    const Vec2* hull = hull_.get() + hull_off_[s];
+    const auto nh = static_cast<std::size_t>(hull_off_[s + 1] - hull_off_[s]);
     if (nh < 3) {
       ++stats_.dropped_small;
       continue;
@@ -259,10 +287,10 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
     const double probe = std::max(static_cast<double>(cfg_.probe), 1.5 * pixel);
     const double grow = cfg_.grow_internal ? 0.5 * pixel : 0.0;
     const double inset = cfg_.inset;
-    Vec2 lo = hull_[0], hi = hull_[0];
+    Vec2 lo = hull[0], hi = hull[0];
     for (std::size_t k = 1; k < nh; ++k) {
-      lo = lo.cwiseMin(hull_[k]);
-      hi = hi.cwiseMax(hull_[k]);
+      lo = lo.cwiseMin(hull[k]);
+      hi = hi.cwiseMax(hull[k]);
     }
     const double pad = grow + 0.01;
     Vec2* a = poly_a_.get();
@@ -273,8 +301,8 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
     a[2] = Vec2(hi.x() + pad, hi.y() + pad);
     a[3] = Vec2(lo.x() - pad, hi.y() + pad);
     for (std::size_t k = 0; k < nh && na >= 3; ++k) {
-      const Vec2& p0 = hull_[k];
-      const Vec2& p1 = hull_[(k + 1) % nh];
+      const Vec2& p0 = hull[k];
+      const Vec2& p1 = hull[(k + 1) % nh];
       const Vec2 d = p1 - p0;
       const double len = d.norm();
       if (len < 1e-9) continue;
@@ -296,6 +324,52 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
       const double offset = internal ? grow : -inset;
       na = clip_half_plane(a, na, out_n, out_n.dot(p0) + offset, b);
       std::swap(a, b);
+    }
+
+    // Creases: cut at the intersection line with each nearby segment of another orientation.
+    for (std::size_t t = 0; creases && t < S && na >= 3; ++t) {
+      if (t == s || hull_off_[t + 1] == hull_off_[t]) continue;
+      const SuperpixelCluster& h = sp.segment(t);
+      if (h.u_min > g.u_max + near_px || g.u_min > h.u_max + near_px || h.v_min > g.v_max + near_px ||
+          g.v_min > h.v_max + near_px) {
+        continue;
+      }
+      const PlaneBasis& o = basis_[t];
+      if (basis.n.dot(o.n) >= cos_crease) continue;
+      // The line in this region's plane: m . x = c (x in its plane coordinates).
+      const Vec2 m(o.n.dot(basis.e1), o.n.dot(basis.e2));
+      const double c = o.n.dot(o.origin - basis.origin);
+      const double mn = m.norm();
+      if (mn < 1e-9) continue;
+      // The other centroid, projected on this plane, lies across the line.
+      const Eigen::Vector3d d_o = o.origin - basis.origin;
+      const double side_self = -c;
+      const double side_other = m.dot(Vec2(basis.e1.dot(d_o), basis.e2.dot(d_o))) - c;
+      if (side_self * side_other >= 0) continue;
+      // The line passes within reach of the other hull (in its plane coordinates).
+      const Vec2 m_o(basis.n.dot(o.e1), basis.n.dot(o.e2));
+      const double c_o = basis.n.dot(basis.origin - o.origin);
+      const double mn_o = m_o.norm();
+      if (mn_o < 1e-9 || std::fabs(c_o) / mn_o > radius_[t] + reach) continue;
+      {
+        const Vec2* ho = hull_.get() + hull_off_[t];
+        const auto no = static_cast<std::size_t>(hull_off_[t + 1] - hull_off_[t]);
+        double lo_o = INFINITY, hi_o = -INFINITY;
+        for (std::size_t k = 0; k < no; ++k) {
+          const double f = (m_o.dot(ho[k]) - c_o) / mn_o;
+          lo_o = std::min(lo_o, f);
+          hi_o = std::max(hi_o, f);
+        }
+        if (lo_o > reach || hi_o < -reach) continue;
+      }
+      // Keep this region's side (its centroid, x = 0).
+      const double sgn = side_self < 0 ? 1.0 : -1.0;
+      bool cuts = false;
+      for (std::size_t k = 0; k < na && !cuts; ++k) cuts = sgn * (m.dot(a[k]) - c) > 0;
+      if (!cuts) continue;
+      na = clip_half_plane(a, na, sgn * m, sgn * c, b);
+      std::swap(a, b);
+      ++stats_.crease_clips;
     }
     if (na < 3) {
       ++stats_.dropped_small;

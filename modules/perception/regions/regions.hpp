@@ -15,6 +15,13 @@
 // of the moved edge half-planes, reduced to at most max_vertices by dropping the vertex whose
 // triangle is smallest (an inner approximation, never outside the hull).
 //
+// Creases (a ramp meeting its landing): a segment's pixels within the superpixels' plane
+// tolerance of its plane reach tolerance / tan(angle) past a shallow crease, so its hull would
+// span two support surfaces. Every pair of nearby segments (pixel boxes within one grid step)
+// whose normals differ by more than crease_deg, and whose planes' intersection line runs between
+// their centroids and within crease_reach of both, is a crease: each region is clipped to its own
+// side of that line (no inset there: it is not an edge of the terrain).
+//
 // The region frame: origin at the polygon's area centroid on the plane, z along the normal
 // (world), x the world x axis projected on the plane (world y where that degenerates); boundary
 // counter-clockwise about z. Everything after construction is allocation-free and bounded.
@@ -77,6 +84,8 @@ struct RegionsConfig {
   bool grow_internal = true;        // internal edges move out by half a pixel
   double min_area = 0.0004;         // m^2; smaller regions are dropped
   int max_vertices = static_cast<int>(msg::kMaxRegionVertices);
+  float crease_deg = 4.0f;          // deg; neighbours whose normals differ more are split (0: off)
+  float crease_reach = 0.05f;       // m; the crease line lies within this of both hulls
 };
 
 // Reads a `regions:` map (keys in config/README-regions.md); missing keys keep the defaults.
@@ -106,6 +115,7 @@ class ConvexRegions {
     std::size_t dropped_small = 0;   // below min_area (or emptied by the inset)
     std::size_t edges_internal = 0;
     std::size_t edges_real = 0;
+    std::size_t crease_clips = 0;    // region sides cut at a crease line
   };
   const Stats& stats() const { return stats_; }
   const RegionsConfig& config() const { return cfg_; }
@@ -116,7 +126,10 @@ class ConvexRegions {
   std::unique_ptr<std::int32_t[]> cursor_;
   std::unique_ptr<std::int32_t[]> pool_;    // candidate pixels grouped by segment
   std::unique_ptr<Vec2[]> pts_;             // one segment's projected candidates
-  std::unique_ptr<Vec2[]> hull_;
+  std::unique_ptr<Vec2[]> hull_;            // every segment's hull (hull_off_)
+  std::unique_ptr<std::int32_t[]> hull_off_;  // per segment (+1)
+  std::unique_ptr<PlaneBasis[]> basis_;     // per segment, world
+  std::unique_ptr<double[]> radius_;        // per segment: hull vertex farthest from the origin
   std::unique_ptr<Vec2[]> poly_a_, poly_b_;
   Stats stats_{};
 };

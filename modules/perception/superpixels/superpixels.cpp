@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "common/config/config.hpp"
@@ -13,6 +14,10 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr float kDegToRad = 0.017453292519943295f;
+
+// Four floats as one GCC generic vector (one SSE or NEON register): sums in four interleaved
+// lanes, added in a fixed order at the end (float sums do not vectorise without reassociation).
+using v4f = float __attribute__((vector_size(16)));
 
 math::Pose to_pose(const msg::PoseData& d) {
   math::Pose p;
@@ -30,8 +35,9 @@ struct Rng {
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return z ^ (z >> 31);
   }
-  // Uniform in [0, m), m > 0 (the tiny modulo bias is irrelevant here).
-  std::size_t below(std::size_t m) { return static_cast<std::size_t>(next() % m); }
+  // Uniform in [0, m), 0 < m < 2^32, by multiply-shift of the high 32 bits (no division; the
+  // tiny bias is irrelevant here).
+  std::size_t below(std::size_t m) { return static_cast<std::size_t>(((next() >> 32) * static_cast<std::uint64_t>(m)) >> 32); }
 };
 
 // Least squares of y = a x + b + c z over points given by an index functor. Returns false when
@@ -127,7 +133,7 @@ SuperpixelsConfig superpixels_config_from_yaml(const config::Node& map) {
                    "default_ground_depth", "default_ground_radius", "k_des", "n_iter", "w_n", "w_p", "w_w", "w_c", "d_n_max",
                    "d_p_max", "d_w_max", "d_c_max", "ransac_iterations", "ransac_samples",
                    "ransac_eval", "ransac_inlier", "ransac_confidence", "seed", "region_inlier", "region_normal_deg",
-                   "min_support", "warm_start", "warm_n_iter"});
+                   "min_support", "warm_start", "warm_n_iter", "warm_hysteresis"});
   SuperpixelsConfig c;
   auto f = [&](std::string_view key, float fallback, double lo, double hi) {
     return static_cast<float>(map.get_double_or(key, fallback, lo, hi));
@@ -162,6 +168,7 @@ SuperpixelsConfig superpixels_config_from_yaml(const config::Node& map) {
   c.min_support = i("min_support", c.min_support, 1, 65536);
   c.warm_start = map.get_bool_or("warm_start", c.warm_start);
   c.warm_n_iter = i("warm_n_iter", c.warm_n_iter, 1, 50);
+  c.warm_hysteresis = f("warm_hysteresis", c.warm_hysteresis, 0.0, 0.9);
   return c;
 }
 
@@ -175,6 +182,8 @@ Superpixels::Superpixels(const SuperpixelsConfig& cfg)
       ny_(std::make_unique<float[]>(msg::EgocanFloorImage::kPixels)),
       nz_(std::make_unique<float[]>(msg::EgocanFloorImage::kPixels)),
       label_(std::make_unique<std::int32_t[]>(msg::EgocanFloorImage::kPixels)),
+      prev_label_(std::make_unique<std::int32_t[]>(msg::EgocanFloorImage::kPixels)),
+      sticky_(std::make_unique<std::int32_t[]>(msg::EgocanFloorImage::kPixels)),
       seg_label_(std::make_unique<std::int16_t[]>(msg::EgocanFloorImage::kPixels)),
       stack_(std::make_unique<std::int32_t[]>(msg::EgocanFloorImage::kPixels)),
       gx_(std::make_unique<float[]>(msg::EgocanFloorImage::kPixels)),
@@ -190,6 +199,8 @@ Superpixels::Superpixels(const SuperpixelsConfig& cfg)
       active_(std::make_unique<std::uint8_t[]>(kMaxClusters)),
       offset_(std::make_unique<std::int32_t[]>(kMaxClusters + 1)),
       prev_(std::make_unique<SuperpixelCluster[]>(kMaxClusters)),
+      prev_src_(std::make_unique<std::int32_t[]>(kMaxClusters)),
+      remap_(std::make_unique<std::int32_t[]>(kMaxClusters)),
       segments_(std::make_unique<SuperpixelCluster[]>(kMaxSegments)) {
   cfg_.k_des = std::clamp(cfg_.k_des, 1, static_cast<int>(kMaxClusters / 2));
   cfg_.n_iter = std::max(cfg_.n_iter, 1);
@@ -261,8 +272,7 @@ void Superpixels::health_check(const msg::EgocanFloorImage& floor) {
   const float min_up = cfg_.min_normal_up;
 
   for (int v = 0; v < W; ++v) {
-    row_lo_[static_cast<std::size_t>(v)] = static_cast<std::int16_t>(W);
-    row_hi_[static_cast<std::size_t>(v)] = -1;
+    int lo = W, hi = -1;  // the row's span of non-empty pixels
     const float rz = (static_cast<float>(v) + 0.5f - half) * inv_f;
     for (int u = 0; u < W; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) +
@@ -275,16 +285,15 @@ void Superpixels::health_check(const msg::EgocanFloorImage& floor) {
         const auto& nn = floor.normal[i];
         const float nlen2 = nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2];
         const auto label = static_cast<msg::Steppability>(floor.label[i]);
+        const float inv = 1.0f / std::sqrt(nlen2);
         if (!(ay > 0.0f && ay <= max_y)) {
           ++stats_.rejected_invalid;
-        } else if (!(nlen2 > 1e-12f) || !std::isfinite(nlen2) ||
-                   !(-nn[1] / std::sqrt(nlen2) >= min_up)) {
+        } else if (!(nlen2 > 1e-12f) || !std::isfinite(nlen2) || !(-nn[1] * inv >= min_up)) {
           ++stats_.rejected_normal;
         } else if (label != msg::Steppability::kSteppable &&
                    !(accept_unknown && label == msg::Steppability::kUnknown)) {
           ++stats_.rejected_label;
         } else {
-          const float inv = 1.0f / std::sqrt(nlen2);
           px_[i] = ay * rx; py_[i] = ay; pz_[i] = ay * rz;
           nx_[i] = nn[0] * inv; ny_[i] = nn[1] * inv; nz_[i] = nn[2] * inv;
           s = FloorPixel::kMeasured;
@@ -308,10 +317,9 @@ void Superpixels::health_check(const msg::EgocanFloorImage& floor) {
       }
       state_[i] = s;
       if (s != FloorPixel::kNoPoint) {
-        row_lo_[static_cast<std::size_t>(v)] = static_cast<std::int16_t>(std::min<int>(row_lo_[static_cast<std::size_t>(v)], u));
-        row_hi_[static_cast<std::size_t>(v)] = static_cast<std::int16_t>(u);
-      }
-      if (s == FloorPixel::kNoPoint) {
+        lo = std::min(lo, u);
+        hi = u;
+      } else {
         // NaN coordinates: every distance to an empty pixel is NaN, never below the best, so
         // the assignment loop needs no mask (and vectorises).
         constexpr float nan = std::numeric_limits<float>::quiet_NaN();
@@ -319,6 +327,8 @@ void Superpixels::health_check(const msg::EgocanFloorImage& floor) {
         nx_[i] = ny_[i] = nz_[i] = nan;
       }
     }
+    row_lo_[static_cast<std::size_t>(v)] = static_cast<std::int16_t>(lo);
+    row_hi_[static_cast<std::size_t>(v)] = static_cast<std::int16_t>(hi);
   }
 }
 
@@ -419,6 +429,7 @@ void Superpixels::seed_warm(const math::Pose& T_move) {
     return sa > sb || (sa == sb && a < b);
   });
   const std::size_t cap = std::min(kMaxClusters, static_cast<std::size_t>(n_grid) * static_cast<std::size_t>(n_grid));
+  std::fill(remap_.get(), remap_.get() + kMaxClusters, -1);
   for (std::size_t jj = 0; jj < n_prev_ && n_clusters_ < cap; ++jj) {
     const SuperpixelCluster& old = prev_[static_cast<std::size_t>(order[jj])];
     SuperpixelCluster c{};
@@ -434,6 +445,7 @@ void Superpixels::seed_warm(const math::Pose& T_move) {
       }
     }
     if (crowded) continue;
+    remap_[static_cast<std::size_t>(prev_src_[static_cast<std::size_t>(order[jj])])] = static_cast<std::int32_t>(n_clusters_);
     clusters_[n_clusters_] = c;
     active_[n_clusters_] = 1;
     ++n_clusters_;
@@ -468,69 +480,112 @@ constexpr int kLabelBits = 9;  // >= log2(Superpixels::kMaxClusters)
 constexpr std::int32_t kLabelMask = (1 << kLabelBits) - 1;
 constexpr std::int32_t kNoKey = std::numeric_limits<std::int32_t>::max();
 static_assert((std::size_t{1} << kLabelBits) >= Superpixels::kMaxClusters, "cluster index must fit the key");
+constexpr std::int32_t kNoSticky = 0x7FFF;  // sticky label of a pixel no carried cluster held
+static_assert(static_cast<std::size_t>(kNoSticky) > Superpixels::kMaxClusters, "no cluster index");
 static_assert(Superpixels::kMaxClusters <= 32767, "cluster index must fit the int16 segment labels");
 
-template <bool kWithPixelTerm>
-void assign_row(int u0, int u1, float cu, float dv2, const float* __restrict px, const float* __restrict py,
-                const float* __restrict pz, const float* __restrict nx, const float* __restrict ny,
-                const float* __restrict nz, std::int32_t* __restrict key, const float* k, std::int32_t lab) {
+// On x86-64 the row loop also comes as an AVX2 clone, picked at load time where the CPU has it
+// (eight pixels a step instead of four). The clones give bit-identical results: ISO C++ mode
+// contracts nothing into FMAs, and sqrt is exact in both.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define QUADPIPS_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define QUADPIPS_VECTOR_CLONES
+#endif
+
+// Pixels u0..u1 of one row (inlined into the window loop below, in each clone's instruction set).
+template <bool kWithPixelTerm, bool kSticky>
+[[gnu::always_inline]] inline void assign_row(int u0, int u1, float cu, float dv2, const float* __restrict px,
+                                              const float* __restrict py, const float* __restrict pz,
+                                              const float* __restrict nx, const float* __restrict ny,
+                                              const float* __restrict nz, const std::int32_t* __restrict sticky,
+                                              std::int32_t* __restrict key, const float* __restrict k,
+                                              std::int32_t lab) {
   const float knx = k[0], kny = k[1], knz = k[2], kpx = k[3], kpy = k[4], kpz = k[5], kd = k[6];
-  const float an = k[7], ap = k[8], aw = k[9], ac = k[10];
+  const float an = k[7], ap = k[8], aw = k[9], ac = k[10], drop = 1.0f - k[11];
   for (int u = u0; u <= u1; ++u) {
     const float d_n = 1.0f - (knx * nx[u] + kny * ny[u] + knz * nz[u]);
     const float d_p = std::fabs(knx * px[u] + kny * py[u] + knz * pz[u] - kd);
     const float ex = kpx - px[u], ey = kpy - py[u], ez = kpz - pz[u];
-    float d = an * d_n + ap * d_p + aw * std::sqrt(ex * ex + ey * ey + ez * ez);
+    float dist = aw * std::sqrt(ex * ex + ey * ey + ez * ez);
     if constexpr (kWithPixelTerm) {
       const float du = static_cast<float>(u) + 0.5f - cu;
-      d += ac * std::sqrt(du * du + dv2);
+      dist += ac * std::sqrt(du * du + dv2);
     }
+    // Hysteresis on the spatial terms only: the plane and normal terms still decide between
+    // surfaces, the previous cluster wins ties between coplanar neighbours.
+    if constexpr (kSticky) {
+      // sticky[u] == lab without a comparison (GCC's -O2 does not if-convert one here): both lie
+      // in [0, kNoSticky], so x - 1 is negative exactly when x = sticky ^ lab is 0.
+      const std::int32_t same = ((sticky[u] ^ lab) - 1) >> 31;  // -1 or 0
+      dist *= 1.0f + drop * static_cast<float>(same);
+    }
+    const float d = an * d_n + ap * d_p + dist;
     const std::int32_t q = (std::bit_cast<std::int32_t>(std::fabs(d)) & ~kLabelMask) | lab;
     key[u] = std::min(key[u], q);
+  }
+}
+
+// One centre's window: rows v0..v1, columns u0..u1, each row cut to its span of non-empty
+// pixels and run in whole steps of 8 pixels, the last one overlapping where the span is not a
+// multiple (the min is idempotent), so no scalar tail.
+struct Window {
+  int u0, u1, v0, v1, W;
+  float cu, cv;
+};
+template <bool kWithPixelTerm, bool kSticky>
+QUADPIPS_VECTOR_CLONES void assign_window(const Window& w, const std::int16_t* row_lo, const std::int16_t* row_hi,
+                                          const float* px, const float* py, const float* pz, const float* nx,
+                                          const float* ny, const float* nz, const std::int32_t* sticky,
+                                          std::int32_t* key, const float* k, std::int32_t lab) {
+  for (int v = w.v0; v <= w.v1; ++v) {
+    const int a = std::max<int>(w.u0, row_lo[v]);
+    const int b = std::min<int>(w.u1, row_hi[v]);
+    if (a > b) continue;
+    const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(w.W);
+    const float dv = static_cast<float>(v) + 0.5f - w.cv;
+    const int len = b - a + 1;
+    const int whole = len >= 8 ? a + (len & ~7) - 1 : b;
+    assign_row<kWithPixelTerm, kSticky>(a, whole, w.cu, dv * dv, px + row, py + row, pz + row, nx + row, ny + row,
+                                        nz + row, sticky + row, key + row, k, lab);
+    if (whole < b) {
+      assign_row<kWithPixelTerm, kSticky>(b - 7, b, w.cu, dv * dv, px + row, py + row, pz + row, nx + row, ny + row,
+                                          nz + row, sticky + row, key + row, k, lab);
+    }
   }
 }
 
 }  // namespace
 
 // Assignment over the 2s x 2s window of every centre (eq. d_total).
-void Superpixels::assign() {
+void Superpixels::assign(bool sticky) {
   const int W = size_;
   const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(W);
   std::int32_t* key = label_.get();
   std::fill(key, key + n, kNoKey);
   const int S = std::max(1, static_cast<int>(std::lround(step_)));  // the 2s x 2s window
   const float d_c_max = cfg_.d_c_max > 0.0f ? cfg_.d_c_max : std::sqrt(2.0f) * step_;
-  float k[11];
+  float k[12];
   k[7] = cfg_.w_n / cfg_.d_n_max;
   k[8] = cfg_.w_p / cfg_.d_p_max;
   k[9] = cfg_.w_w / cfg_.d_w_max;
   k[10] = cfg_.w_c / d_c_max;
+  k[11] = 1.0f - cfg_.warm_hysteresis;
   const bool with_c = k[10] > 0.0f;
+  const std::int32_t* st = sticky_.get();
+  auto* const pass = with_c ? (sticky ? &assign_window<true, true> : &assign_window<true, false>)
+                            : (sticky ? &assign_window<false, true> : &assign_window<false, false>);
   for (std::size_t c = 0; c < n_clusters_; ++c) {
     if (active_[c] == 0) continue;
     const SuperpixelCluster& cl = clusters_[c];
     const int cu = static_cast<int>(std::floor(cl.u)), cv = static_cast<int>(std::floor(cl.v));
-    const int u0 = std::max(0, cu - S), u1 = std::min(W - 1, cu + S);
-    const int v0 = std::max(0, cv - S), v1 = std::min(W - 1, cv + S);
+    const Window win{std::max(0, cu - S), std::min(W - 1, cu + S), std::max(0, cv - S), std::min(W - 1, cv + S), W,
+                     cl.u, cl.v};
     k[0] = cl.n.x(); k[1] = cl.n.y(); k[2] = cl.n.z();
     k[3] = cl.p.x(); k[4] = cl.p.y(); k[5] = cl.p.z();
     k[6] = k[0] * k[3] + k[1] * k[4] + k[2] * k[5];
-    const auto lab = static_cast<std::int32_t>(c);
-    for (int v = v0; v <= v1; ++v) {
-      const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
-      const float dv = static_cast<float>(v) + 0.5f - cl.v;
-      // Only the row's span of non-empty pixels.
-      const int a = std::max<int>(u0, row_lo_[static_cast<std::size_t>(v)]);
-      const int b = std::min<int>(u1, row_hi_[static_cast<std::size_t>(v)]);
-      if (a > b) continue;
-      if (with_c) {
-        assign_row<true>(a, b, cl.u, dv * dv, px_.get() + row, py_.get() + row, pz_.get() + row,
-                         nx_.get() + row, ny_.get() + row, nz_.get() + row, key + row, k, lab);
-      } else {
-        assign_row<false>(a, b, cl.u, dv * dv, px_.get() + row, py_.get() + row, pz_.get() + row,
-                          nx_.get() + row, ny_.get() + row, nz_.get() + row, key + row, k, lab);
-      }
-    }
+    pass(win, row_lo_.get(), row_hi_.get(), px_.get(), py_.get(), pz_.get(), nx_.get(), ny_.get(), nz_.get(), st, key, k,
+         static_cast<std::int32_t>(c));
   }
   // Keys to labels: a key still unset or carrying |NaN| (an empty pixel) means none.
   constexpr std::int32_t kInfBits = 0x7F800000;
@@ -617,13 +672,38 @@ void Superpixels::fit_plane_ransac(std::size_t k, std::size_t m, std::uint32_t r
     if (have) {
       // Refit on every inlier of the best hypothesis.
       const auto a = static_cast<float>(best.a), b = static_cast<float>(best.b), cc = static_cast<float>(best.c);
-      for (std::size_t j = 0; j < m; ++j) {
+      // Four interleaved partial sums per moment (lane l takes points j = l mod 4), v4f; the
+      // lanes are added in a fixed order, so the result is the same on every run.
+      const float tau2 = tau * tau;
+      const v4f one = v4f{} + 1.0f;
+      v4f s0{}, s1{}, s2{}, s3{}, s4{}, s5{}, s6{}, s7{}, s8{};
+      std::size_t j = 0;
+      for (; j + 4 <= m; j += 4) {
+        v4f x, y, z;
+        std::memcpy(&x, X + j, sizeof x);
+        std::memcpy(&y, Y + j, sizeof y);
+        std::memcpy(&z, Z + j, sizeof z);
+        x -= ox;
+        y -= oy;
+        z -= oz;
+        const v4f r = y - (a * x + b + cc * z);
+        const v4f w = r * r < tau2 ? one : v4f{};
+        const v4f wx = w * x, wz = w * z;
+        s0 += w;
+        s1 += wx; s2 += w * y; s3 += wz;
+        s4 += wx * x; s5 += wx * z; s6 += wz * z;
+        s7 += wx * y; s8 += wz * y;
+      }
+      for (int l = 0; l < 4; ++l) {
+        acc.n += s0[l];
+        acc.sx += s1[l]; acc.sy += s2[l]; acc.sz += s3[l];
+        acc.sxx += s4[l]; acc.sxz += s5[l]; acc.szz += s6[l];
+        acc.sxy += s7[l]; acc.szy += s8[l];
+      }
+      for (; j < m; ++j) {
         const float x = X[j] - ox, y = Y[j] - oy, z = Z[j] - oz;
-        const float w = std::fabs(y - (a * x + b + cc * z)) < tau ? 1.0f : 0.0f;
-        acc.n += w;
-        acc.sx += w * x; acc.sy += w * y; acc.sz += w * z;
-        acc.sxx += w * x * x; acc.sxz += w * x * z; acc.szz += w * z * z;
-        acc.sxy += w * x * y; acc.szy += w * z * y;
+        const float r = y - (a * x + b + cc * z);
+        if (r * r < tau2) acc.add(x, y, z);
       }
       PlaneFit refit;
       if (acc.solve(refit)) best = refit;
@@ -652,32 +732,43 @@ void Superpixels::fit_plane_ransac(std::size_t k, std::size_t m, std::uint32_t r
 void Superpixels::update_clusters(std::uint32_t round) {
   const int W = size_;
   const std::size_t K = n_clusters_;
-  // Pixel counts (row runs), offsets, then the points gathered by cluster and the pixel sums.
+  // One scan of the label image (each row's span of non-empty pixels) into row runs, with the
+  // pixel counts and sums per cluster; then offsets, and the points gathered by cluster from the
+  // runs.
   std::fill(offset_.get(), offset_.get() + K + 1, 0);
+  for (std::size_t k = 0; k < K; ++k) acc_[k] = Acc{};
+  std::size_t n_runs = 0;
   for (int v = 0; v < W; ++v) {
-    for_each_run(label_.get() + static_cast<std::size_t>(v) * static_cast<std::size_t>(W), W,
-                 [&](std::size_t L, int u0, int u1) { offset_[L + 1] += u1 - u0; });
-  }
-  for (std::size_t k = 0; k < K; ++k) offset_[k + 1] += offset_[k];
-  std::int32_t* cursor = stack_.get();
-  for (std::size_t k = 0; k < K; ++k) {
-    cursor[k] = offset_[k];
-    acc_[k] = Acc{};
-  }
-  for (int v = 0; v < W; ++v) {
+    const int lo = row_lo_[static_cast<std::size_t>(v)], hi = row_hi_[static_cast<std::size_t>(v)];
+    if (lo > hi) continue;
     const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
-    for_each_run(label_.get() + row, W, [&](std::size_t L, int u0, int u1) {
+    for_each_run(label_.get() + row + static_cast<std::size_t>(lo), hi - lo + 1, [&](std::size_t L, int a, int b) {
+      const int u0 = lo + a, u1 = lo + b;
       const auto len = static_cast<std::size_t>(u1 - u0);
-      const auto slot = static_cast<std::size_t>(cursor[L]);
-      cursor[L] += u1 - u0;
-      const std::size_t i0 = row + static_cast<std::size_t>(u0);
-      std::copy(px_.get() + i0, px_.get() + i0 + len, gx_.get() + slot);
-      std::copy(py_.get() + i0, py_.get() + i0 + len, gy_.get() + slot);
-      std::copy(pz_.get() + i0, pz_.get() + i0 + len, gz_.get() + slot);
+      offset_[L + 1] += u1 - u0;
       // Sum of u over the run and of v: closed forms.
       acc_[L].su += 0.5 * static_cast<double>(u0 + u1 - 1) * static_cast<double>(len);
       acc_[L].sv += static_cast<double>(v) * static_cast<double>(len);
+      Run& r = runs_[n_runs++];
+      r.v = static_cast<std::int16_t>(v);
+      r.u0 = static_cast<std::int16_t>(u0);
+      r.u1 = static_cast<std::int16_t>(u1);
+      r.label = static_cast<std::int16_t>(L);
     });
+  }
+  for (std::size_t k = 0; k < K; ++k) offset_[k + 1] += offset_[k];
+  std::int32_t* cursor = stack_.get();
+  for (std::size_t k = 0; k < K; ++k) cursor[k] = offset_[k];
+  for (std::size_t q = 0; q < n_runs; ++q) {
+    const Run& r = runs_[q];
+    const auto L = static_cast<std::size_t>(r.label);
+    const auto len = static_cast<std::size_t>(r.u1 - r.u0);
+    const auto slot = static_cast<std::size_t>(cursor[L]);
+    cursor[L] += r.u1 - r.u0;
+    const std::size_t i0 = static_cast<std::size_t>(r.v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(r.u0);
+    std::copy(px_.get() + i0, px_.get() + i0 + len, gx_.get() + slot);
+    std::copy(py_.get() + i0, py_.get() + i0 + len, gy_.get() + slot);
+    std::copy(pz_.get() + i0, pz_.get() + i0 + len, gz_.get() + slot);
   }
   for (std::size_t k = 0; k < K; ++k) {
     SuperpixelCluster& c = clusters_[k];
@@ -713,17 +804,20 @@ void Superpixels::extract_segments() {
     plane_[4 * k + 2] = c.n.z();
     plane_[4 * k + 3] = c.n.dot(c.p);
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t k = label_[i];
-    std::int16_t s = -1;
-    if (k >= 0) {
+  std::fill(seg_label_.get(), seg_label_.get() + n, static_cast<std::int16_t>(-1));
+  for (int v = 0; v < W; ++v) {
+    const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+    const int lo = row_lo_[static_cast<std::size_t>(v)], hi = row_hi_[static_cast<std::size_t>(v)];
+    if (lo > hi) continue;
+    for (std::size_t i = row + static_cast<std::size_t>(lo); i <= row + static_cast<std::size_t>(hi); ++i) {
+      const std::int32_t k = label_[i];
+      if (k < 0) continue;
       ++assigned;
       const float* pl = plane_.get() + 4 * static_cast<std::size_t>(k);
       const float d = pl[0] * px_[i] + pl[1] * py_[i] + pl[2] * pz_[i] - pl[3];
       const float cosang = pl[0] * nx_[i] + pl[1] * ny_[i] + pl[2] * nz_[i];
-      if (std::fabs(d) <= tol && cosang >= cos_tol) s = static_cast<std::int16_t>(k);
+      if (std::fabs(d) <= tol && cosang >= cos_tol) seg_label_[i] = static_cast<std::int16_t>(k);
     }
-    seg_label_[i] = s;
   }
   // Runs and their unions.
   std::size_t n_runs = 0;
@@ -808,11 +902,30 @@ void Superpixels::extract_segments() {
       a.oy = py_[i0];
       a.oz = pz_[i0];
     }
+    // The run's plane sums in four interleaved lanes (as in the RANSAC refit), then added.
     FloatPlaneSums& ps = a.sums;
-    for (std::size_t i = i0; i < i0 + len; ++i) {
-      ps.add(px_[i] - a.ox, py_[i] - a.oy, pz_[i] - a.oz);
-      g.measured += state_[i] == FloorPixel::kMeasured ? 1u : 0u;
+    v4f s1{}, s2{}, s3{}, s4{}, s5{}, s6{}, s7{}, s8{};
+    std::size_t i = i0;
+    for (; i + 4 <= i0 + len; i += 4) {
+      v4f x, y, z;
+      std::memcpy(&x, px_.get() + i, sizeof x);
+      std::memcpy(&y, py_.get() + i, sizeof y);
+      std::memcpy(&z, pz_.get() + i, sizeof z);
+      x -= a.ox;
+      y -= a.oy;
+      z -= a.oz;
+      s1 += x; s2 += y; s3 += z;
+      s4 += x * x; s5 += x * z; s6 += z * z;
+      s7 += x * y; s8 += z * y;
     }
+    for (int l = 0; l < 4; ++l) {
+      ps.sx += s1[l]; ps.sy += s2[l]; ps.sz += s3[l];
+      ps.sxx += s4[l]; ps.sxz += s5[l]; ps.szz += s6[l];
+      ps.sxy += s7[l]; ps.szy += s8[l];
+    }
+    ps.n += static_cast<float>(i - i0);
+    for (; i < i0 + len; ++i) ps.add(px_[i] - a.ox, py_[i] - a.oy, pz_[i] - a.oz);
+    for (std::size_t t = i0; t < i0 + len; ++t) g.measured += state_[t] == FloorPixel::kMeasured ? 1u : 0u;
     a.n += len;
   }
   // Least-squares plane of every segment.
@@ -840,6 +953,33 @@ void Superpixels::extract_segments() {
   stats_.dropped_pixels = assigned - kept;
 }
 
+// Per pixel, the carried cluster that held its point in the previous update: the point moved
+// back by T_move^-1 (previous E <- this E) and projected into the previous image.
+void Superpixels::sticky_labels(const math::Pose& T_move) {
+  const int W = size_, Wp = prev_size_;
+  const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(W);
+  const Eigen::Matrix3f Rt = T_move.rotation.toRotationMatrix().cast<float>().transpose();
+  const Eigen::Vector3f t = T_move.translation.cast<float>();
+  const float fp = static_cast<float>(prev_f_low_), half = 0.5f * static_cast<float>(Wp), wp = static_cast<float>(Wp);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int32_t s = kNoSticky;
+    if (state_[i] != FloorPixel::kNoPoint) {
+      const Eigen::Vector3f q = Rt * (Eigen::Vector3f(px_[i], py_[i], pz_[i]) - t);
+      if (q.y() > 1e-6f) {
+        const float fu = fp * q.x() / q.y() + half, fv = fp * q.z() / q.y() + half;
+        if (fu >= 0.0f && fu < wp && fv >= 0.0f && fv < wp) {
+          const std::size_t j = static_cast<std::size_t>(static_cast<int>(fv)) * static_cast<std::size_t>(Wp) +
+                                static_cast<std::size_t>(static_cast<int>(fu));
+          const std::int32_t l = prev_label_[j];
+          s = l >= 0 ? remap_[static_cast<std::size_t>(l)] : -1;
+          if (s < 0) s = kNoSticky;
+        }
+      }
+    }
+    sticky_[i] = s;
+  }
+}
+
 void Superpixels::update(const msg::EgocanFloorImage& floor) {
   stats_ = Stats{};
   size_ = std::clamp(floor.size, 0, msg::kFloorMaxSize);
@@ -858,8 +998,11 @@ void Superpixels::update(const msg::EgocanFloorImage& floor) {
   health_check(floor);
 
   const bool warm = cfg_.warm_start && have_prev_;
+  const bool sticky = warm && cfg_.warm_hysteresis > 0.0f;
   if (warm) {
-    seed_warm(world_T_egocan_.inverse() * prev_world_T_egocan_);
+    const math::Pose T_move = world_T_egocan_.inverse() * prev_world_T_egocan_;
+    seed_warm(T_move);
+    if (sticky) sticky_labels(T_move);
   } else {
     const int n_grid = std::max(1, static_cast<int>(std::lround(static_cast<float>(size_) / step_)));
     for (int gy = 0; gy < n_grid; ++gy) {
@@ -870,7 +1013,7 @@ void Superpixels::update(const msg::EgocanFloorImage& floor) {
 
   const int rounds = warm ? cfg_.warm_n_iter : cfg_.n_iter;
   for (int r = 0; r < rounds; ++r) {
-    assign();
+    assign(sticky);
     update_clusters(static_cast<std::uint32_t>(r));
   }
   extract_segments();
@@ -878,8 +1021,16 @@ void Superpixels::update(const msg::EgocanFloorImage& floor) {
   // Keep the active clusters for the next update's warm start.
   n_prev_ = 0;
   for (std::size_t k = 0; k < n_clusters_; ++k) {
-    if (active_[k] != 0) prev_[n_prev_++] = clusters_[k];
+    if (active_[k] != 0) {
+      prev_src_[n_prev_] = static_cast<std::int32_t>(k);
+      prev_[n_prev_++] = clusters_[k];
+    }
   }
+  if (cfg_.warm_start && cfg_.warm_hysteresis > 0.0f) {
+    std::copy(label_.get(), label_.get() + static_cast<std::size_t>(size_) * static_cast<std::size_t>(size_), prev_label_.get());
+  }
+  prev_size_ = size_;
+  prev_f_low_ = f_low_;
   prev_world_T_egocan_ = world_T_egocan_;
   have_prev_ = true;
 }

@@ -32,6 +32,12 @@
 //   clusters, moved by T_move = E_now^-1 E_prev (from the two images' world_T_egocan), seed the
 //   next update (two closer than s/2 are one); a grid cell whose centre has no carried centre
 //   within 0.75 s gets a grid seed (new ground entering the image); warm_n_iter rounds follow.
+//   In those rounds a pixel's previous cluster is sticky: each pixel's point is moved back by
+//   T_move^-1 into the previous image, and the cluster that held that pixel there (if it was
+//   carried over) has the spatial terms of d_total (d_w, d_c) scaled by (1 - warm_hysteresis):
+//   between coplanar neighbours the previous cluster wins near-ties, while the plane and normal
+//   terms still decide between surfaces. Without it, the sensor's noise redraws every boundary at
+//   each update and the regions jitter nearly as much as cold-started.
 //
 // Pixel geometry (egocan convention): pixel (u, v) covers [u, u+1) x [v, v+1); its centre ray in E
 // is r = ((u + 0.5 - w/2) / f_low, 1, (v + 0.5 - w/2) / f_low) and its point is p = |y| r.
@@ -87,6 +93,7 @@ struct SuperpixelsConfig {
   // --- warm start
   bool warm_start = true;         // false: every update from the grid (the paper)
   int warm_n_iter = 2;
+  float warm_hysteresis = 0.2f;   // previous cluster's d_w, d_c terms scaled by 1 - this (0: off)
 };
 
 // Reads a `superpixels:` map (keys in config/README-regions.md); missing keys keep the defaults.
@@ -175,7 +182,8 @@ class Superpixels {
   void seed_grid_cell(int gx, int gy, int n_grid);
   bool refine_seed(float cu, float cv, SuperpixelCluster& c) const;
   void seed_warm(const math::Pose& T_move);
-  void assign();
+  void assign(bool sticky);
+  void sticky_labels(const math::Pose& T_move);
   void update_clusters(std::uint32_t round);
   void fit_plane_ransac(std::size_t k, std::size_t m, std::uint32_t round);
   void extract_segments();
@@ -194,6 +202,8 @@ class Superpixels {
   std::unique_ptr<FloorPixel[]> state_;
   std::unique_ptr<float[]> px_, py_, pz_, nx_, ny_, nz_;
   std::unique_ptr<std::int32_t[]> label_;
+  std::unique_ptr<std::int32_t[]> prev_label_;  // the previous update's labels (warm start)
+  std::unique_ptr<std::int32_t[]> sticky_;      // per pixel: the carried cluster that held it, -1
   std::unique_ptr<std::int16_t[]> seg_label_;
   std::unique_ptr<std::int32_t[]> stack_;    // flood fill
   std::unique_ptr<float[]> gx_, gy_, gz_;    // points grouped by cluster (offset_)
@@ -221,6 +231,10 @@ class Superpixels {
   // Previous update (warm start).
   std::unique_ptr<SuperpixelCluster[]> prev_;
   std::size_t n_prev_ = 0;
+  std::unique_ptr<std::int32_t[]> prev_src_;  // prev_[j] was cluster prev_src_[j] of its update
+  std::unique_ptr<std::int32_t[]> remap_;     // previous cluster -> this update's (-1 dropped)
+  int prev_size_ = 0;
+  double prev_f_low_ = 1;
   math::Pose prev_world_T_egocan_{};
   bool have_prev_ = false;
   // Segments.

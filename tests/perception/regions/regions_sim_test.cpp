@@ -399,10 +399,10 @@ Figures walk(const std::string& world, const std::vector<double>& checkpoints) {
       const auto& st = sp.stats();
       std::printf("[regions-sim]     truth samples: floor valid %.1f%%, measured %.1f%%, segmented %.1f%%, inside a region "
                   "(any height) %.1f%%; superpixels measured %zu default %zu rejected invalid %zu normal %zu label %zu, "
-                  "seeds %zu segments %zu dropped %zu; regions %zu\n",
+                  "seeds %zu segments %zu dropped %zu; regions %zu (%zu crease cuts)\n",
                   pc(valid), pc(measured), pc(segmented), pc(xy_in), st.measured, st.default_ground,
                   st.rejected_invalid, st.rejected_normal, st.rejected_label, st.seeds, st.segments, st.dropped_pixels,
-                  static_cast<std::size_t>(regions->count));
+                  static_cast<std::size_t>(regions->count), cr.stats().crease_clips);
     }
     pool(f.sp, qs, f.sp_area);
     pool(f.em, qe, f.em_area);
@@ -428,13 +428,12 @@ void report(const Figures& f) {
   }
 }
 
-// The figures. `min_purity` and `spanning` are the (0.98, none) except where a
-// known gap is named at the call.
-void expect_figures(const Figures& f, double min_purity = 0.98, std::size_t spanning = 0) {
+// The figures.
+void expect_figures(const Figures& f) {
   EXPECT_GT(f.sp.scored, 0u) << f.world;
   EXPECT_GE(f.sp.purity, 0.98) << f.world;
-  EXPECT_GE(f.sp.min_purity, min_purity) << f.world;  // every region
-  EXPECT_LE(f.sp.spanning, spanning) << f.world;      // no region spans two steps / stones
+  EXPECT_GE(f.sp.min_purity, 0.98) << f.world;  // every region
+  EXPECT_EQ(f.sp.spanning, 0u) << f.world;      // no region spans two steps / stones
   EXPECT_GE(f.sp.coverage, 0.80) << f.world;
   EXPECT_GT(f.em.scored, 0u) << f.world;              // the baseline ran on the same frames (reported)
 }
@@ -448,12 +447,10 @@ TEST(RegionQualitySim, Stairs) {
 TEST(RegionQualitySim, RampedSteppingStones) {
   const Figures f = walk("ramped_stepping_stones", {1.0, 1.7, 2.4});
   report(f);
-  // KNOWN GAP (not the figure): two regions of 337 (35 and 59 cm^2, at the landing's
-  // corners, y = +-0.26 m) straddle the 9 deg crease where the ramp meets its landing (x 1.53 m):
-  // 95.4-95.7 % of each within 2 cm of the landing, the rest of the ramp only. No region spans
-  // two stones. Closing it needs crease-aware segments (the 20 deg normal gate lets a 9 deg
-  // crease through).
-  expect_figures(f, 0.95, 2);
+  // The 9 deg crease where the ramp meets its landing (x 1.53 m): without the regions' crease cut
+  // (RegionsConfig::crease_deg) two regions at the landing's corners straddled it (95.4 % and
+  // 95.7 % within 2 cm of the landing, the rest of the ramp only).
+  expect_figures(f);
 }
 
 TEST(RegionQualitySim, SparseSteppingStones) {
@@ -472,6 +469,100 @@ TEST(RegionQualitySim, Ramp) {
   const Figures f = walk("ramp", {0.6, 1.4, 2.2});
   report(f);
   expect_figures(f);
+}
+
+// ---------------------------------------------------------------- warm start
+
+// Standing still on a static world through the real egocan: the base sways a little (2 mm, 0.2
+// deg, slow sinusoids, known to the pipeline like any base motion) while the camera's noisy
+// frames (30 Hz) keep updating the egocan; every published floor feeds a cold-started and a
+// warm-started superpixel pipeline. Region jitter: the mean centroid motion between consecutive
+// updates of regions matched by nearest centroid (< 5 cm), after a 0.5 s warm-up.
+struct SimJitter {
+  double mean_mm = 0;
+  std::size_t matched = 0;
+  double sum = 0;
+  void add(const msg::PlanarRegions& prev, const msg::PlanarRegions& cur) {
+    for (std::size_t i = 0; i < cur.count; ++i) {
+      const auto& a = cur.regions[i].world_T_region.translation;
+      double best = kInf;
+      for (std::size_t k = 0; k < prev.count; ++k) {
+        const auto& c = prev.regions[k].world_T_region.translation;
+        best = std::min(best, std::hypot(a[0] - c[0], a[1] - c[1], a[2] - c[2]));
+      }
+      if (best < 0.05) {
+        sum += best;
+        ++matched;
+      }
+    }
+    mean_mm = 1000.0 * sum / static_cast<double>(std::max<std::size_t>(1, matched));
+  }
+};
+
+TEST(WarmStartSim, HalvesRegionJitterStandingStill) {
+  for (const std::string world : {"stairs", "sparse_stepping_stones"}) {
+    sf::SimWorld w("go2", world);
+    const Truth truth(w);
+    RegionSettings settings{};
+    settings.superpixels.region_normal_deg = 20.0f;  // as walk()
+    settings.superpixels.default_ground_radius = 0.3f;
+    EgocanSettings es{};
+    EgocanPipeline pipe(es, w.base_T_camera());
+    SuperpixelsConfig cold_cfg = settings.superpixels, warm_cfg = settings.superpixels;
+    cold_cfg.warm_start = false;
+    warm_cfg.warm_start = true;
+    Superpixels sp_cold(cold_cfg), sp_warm(warm_cfg);
+    ConvexRegions cr(settings.regions);
+    auto raw = std::make_unique<msg::DepthImage>();
+    auto labels = std::make_unique<msg::LabelImage>();
+    auto floor = std::make_unique<msg::EgocanFloorImage>();
+    std::array<std::unique_ptr<msg::PlanarRegions>, 2> prev, cur;
+    for (auto& p : prev) p = std::make_unique<msg::PlanarRegions>();
+    for (auto& p : cur) p = std::make_unique<msg::PlanarRegions>();
+    SimJitter jit[2];
+    const double x0 = w.world().start.x, y0 = w.world().start.y;
+    const int per_frame = static_cast<int>(std::lround(kPropagateHz / kFrameHz));
+    const int frames = 48, warmup = 15;
+    math::Pose base;
+    for (int j = 0; j <= frames * per_frame; ++j) {
+      const double t = j / kPropagateHz;
+      base = w.base_at(x0, y0, 0.0);
+      base.translation += 0.002 * Eigen::Vector3d(std::sin(4.4 * t), std::sin(5.7 * t + 1.0), std::sin(3.1 * t + 2.0));
+      base.rotation = base.rotation * math::quat_from_rpy(0.0035 * std::sin(3.7 * t), 0.0035 * std::sin(4.9 * t + 0.5), 0.0);
+      msg::BaseState bs;
+      bs.valid = true;
+      bs.t_sample = from_seconds(t);
+      bs.world_T_base = sf::pose_to_data(base);
+      pipe.on_base_state(bs);
+      if (j % per_frame != 0) continue;
+      const int f = j / per_frame;
+      const math::Pose cam = base * w.base_T_camera();
+      w.render(cam, true, static_cast<std::uint64_t>(5000 + j), *raw, labels.get(), bs.t_sample);
+      pipe.on_depth_frame(*raw, labels.get());
+      pipe.publish_floor(*floor);
+      for (int k = 0; k < 2; ++k) {
+        Superpixels& sp = k == 0 ? sp_cold : sp_warm;
+        if (f == 0) sp.set_default_ground(w.height_at(base.translation.x(), base.translation.y()), cam.translation.x(), cam.translation.y());
+        sp.update(*floor);
+        cr.convexify(sp, *cur[static_cast<std::size_t>(k)]);
+        if (f > warmup) jit[k].add(*prev[static_cast<std::size_t>(k)], *cur[static_cast<std::size_t>(k)]);
+        std::swap(prev[static_cast<std::size_t>(k)], cur[static_cast<std::size_t>(k)]);
+      }
+    }
+    const tt::EvalOptions eo;
+    const tt::Quality q_cold = evaluate(truth, *prev[0], base, {}, eo);
+    const tt::Quality q_warm = evaluate(truth, *prev[1], base, {}, eo);
+    std::printf("[regions-sim] warm start, %s standing still: region jitter cold %.2f mm (%zu matched), warm %.2f mm "
+                "(%zu matched); purity %.2f %% (min %.2f %%) / %.2f %% (min %.2f %%)\n",
+                world.c_str(), jit[0].mean_mm, jit[0].matched, jit[1].mean_mm, jit[1].matched, 100 * q_cold.purity,
+                100 * q_cold.min_purity, 100 * q_warm.purity, 100 * q_warm.min_purity);
+    std::ofstream(tt::artifact_dir() + "/jitter_sim.md", std::ios::app)
+        << "| sim " << world << " | " << jit[0].mean_mm << " | " << jit[1].mean_mm << " |\n";
+    EXPECT_LE(jit[1].mean_mm, 0.5 * jit[0].mean_mm) << world;
+    EXPECT_GT(jit[1].matched, 20u * static_cast<std::size_t>(frames - warmup)) << world;
+    EXPECT_GE(q_warm.min_purity, 0.98) << world;
+    EXPECT_EQ(q_warm.spanning, 0u) << world;
+  }
 }
 
 }  // namespace

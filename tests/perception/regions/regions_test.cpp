@@ -284,6 +284,60 @@ void report(const SceneFigures& f) {
   }
 }
 
+// A 9 deg ramp between flat ground and a flat landing (two shallow creases, a corner of the
+// ramped stepping stones): a segment's 2 cm plane tolerance reaches 13 cm past such a crease. With
+// the crease cut every region stays on one surface; the figures without it are printed beside.
+TEST(ConvexRegions, CreaseCutKeepsEachRegionOnOneSurface) {
+  tt::Scene scene;
+  scene.name = "crease";
+  const double theta = 9.0 * M_PI / 180.0, x0 = 0.45, x1 = 1.05;
+  const double rise = (x1 - x0) * std::tan(theta);
+  scene.add_box(Eigen::Vector3d(0.5 * (x0 - 3.0), 0.0, -0.05), Eigen::Vector3d(0.5 * (x0 + 3.0), 1.0, 0.05), 0.0, 0.0,
+                msg::Steppability::kSteppable, "ground");
+  const Eigen::Vector3d top_mid(0.5 * (x0 + x1), 0.0, 0.5 * rise);
+  const Eigen::Vector3d n_top(-std::sin(theta), 0.0, std::cos(theta));
+  scene.add_box(top_mid - 0.05 * n_top, Eigen::Vector3d(0.5 * (x1 - x0) / std::cos(theta), 1.0, 0.05), 0.0, -theta,
+                msg::Steppability::kSteppable, "ramp");
+  scene.add_box(Eigen::Vector3d(x1 + 1.0, 0.0, rise - 0.05), Eigen::Vector3d(1.0, 1.0, 0.05), 0.0, 0.0,
+                msg::Steppability::kSteppable, "landing");
+  scene.build();
+  const tt::EvalOptions eo;
+  auto floor = std::make_unique<msg::EgocanFloorImage>();
+  auto regions = std::make_unique<msg::PlanarRegions>();
+  tt::Quality on, off;
+  on.min_purity = off.min_purity = 1.0;
+  std::size_t cuts = 0;
+  for (const double x : {0.0, 0.35, 0.7, 1.0}) {
+    const View v = view(scene, x, 0.0, 0.0);
+    tt::FloorOptions fo;
+    fo.abs_y_sigma = 0.001;
+    fo.normal_sigma_deg = 2.0;
+    tt::render_floor(scene, v.cams.back(), v.cams, fo, *floor);
+    Superpixels sp(SuperpixelsConfig{});
+    sp.set_default_ground(0.0, tt::go2_camera(tt::base_at(scene, 0, 0, 0)).translation.x(), 0.0);
+    sp.update(*floor);
+    for (const bool crease : {true, false}) {
+      RegionsConfig rc;
+      rc.crease_deg = crease ? 4.0f : 0.0f;
+      ConvexRegions cr(rc);
+      cr.convexify(sp, *regions);
+      const tt::Quality q = tt::evaluate(scene, *regions, v.base, {}, eo);
+      tt::Quality& acc = crease ? on : off;
+      acc.min_purity = std::min(acc.min_purity, q.min_purity);
+      acc.spanning += q.spanning;
+      acc.scored += q.scored;
+      if (crease) cuts += cr.stats().crease_clips;
+    }
+  }
+  std::printf("crease: %zu regions, min purity %.2f %%, spanning %zu with the cut (%zu cuts); without: min purity %.2f %%, "
+              "spanning %zu\n", on.scored, 100.0 * on.min_purity, on.spanning, cuts, 100.0 * off.min_purity, off.spanning);
+  EXPECT_LT(off.min_purity, 0.98);  // the scene does exercise the crease
+  EXPECT_GT(cuts, 0u);
+  EXPECT_GE(on.min_purity, 0.98);
+  EXPECT_EQ(on.spanning, 0u);
+  EXPECT_GT(on.scored, 100u);
+}
+
 // Three views per scene: at the start, part way and far in (the approach walked to each).
 TEST(RegionQuality, Stairs) {
   const SceneFigures f = figures(tt::stairs(), {{0.0, 0.0, 0.0}, {1.2, 0.0, 0.0}, {0.3, 0.2, 0.35}});
@@ -435,9 +489,11 @@ TEST(RegionsConfig, ParsesAndRejects) {
   auto parse = [](const std::string& text) {
     return regions_config_from_yaml(config::Node::load_string(text, "r.yaml").at("regions"));
   };
-  const RegionsConfig c = parse("regions:\n  inset: 0.032\n  max_vertices: 12\n");
+  const RegionsConfig c = parse("regions:\n  inset: 0.032\n  max_vertices: 12\n  crease_deg: 6\n");
   EXPECT_FLOAT_EQ(c.inset, 0.032f);
   EXPECT_EQ(c.max_vertices, 12);
+  EXPECT_FLOAT_EQ(c.crease_deg, 6.0f);
+  EXPECT_THROW(parse("regions:\n  crease_deg: -1\n"), config::ConfigError);
   EXPECT_THROW(parse("regions:\n  max_vertices: 30\n"), config::ConfigError);
   EXPECT_THROW(parse("regions:\n  insert: 0.03\n"), config::ConfigError);
   EXPECT_THROW(config::Node::load_string("superpixels: {}\nregion: {}\n", "r.yaml").expect_only(
