@@ -614,9 +614,10 @@ struct SwingToTask final : Task {
   std::uint64_t solves = 0, solved_transitions = 0, failed = 0, references = 0, tipping = 0, iterations = 0;
   double solve_ms_total = 0.0, solve_ms_max = 0.0;
   std::string last_failure;
-  SwingToTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, int n)
-      : ch(c), srbd(control::mpc::SrbdModel::build(m, r)), to(srbd, planning::swing_to::SwingToConfig{}),
-        transitions(static_cast<std::size_t>(n)), results(static_cast<std::size_t>(n)) {}
+  SwingToTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, int n,
+              const planning::swing_to::SwingToConfig& cfg)
+      : ch(c), srbd(control::mpc::SrbdModel::build(m, r)), to(srbd, cfg), transitions(static_cast<std::size_t>(n)),
+        results(static_cast<std::size_t>(n)) {}
 
   static double yaw_of(const msg::BaseState& s) {
     const auto& q = s.world_T_base.rotation;
@@ -815,7 +816,11 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
                                       cfg.walk_speed, cfg.walk_on_regions, cfg.walk_reference == "swing_to");
     s.ex.bind("mpc", s.mpc.get());
     if (cfg.walk_reference == "swing_to") {
-      s.swing_to = std::make_unique<SwingToTask>(*s.ch, *s.model, s.robot, cfg.swing_to_transitions);
+      planning::swing_to::SwingToConfig tc;
+      // Ipopt's CPU-time limit would make references depend on the machine (as the planners'
+      // wall-clock budgets): deterministic runs give each transition all the time it needs.
+      if (cfg.mode != "real_time") tc.max_wall_time = 1e4;
+      s.swing_to = std::make_unique<SwingToTask>(*s.ch, *s.model, s.robot, cfg.swing_to_transitions, tc);
       s.ex.bind("swing_to", s.swing_to.get());
     }
   }

@@ -56,5 +56,22 @@ TEST(StackSwingTo, WithTheAuthorsPlannerParametersTheGo2StopsSafelyBeforeTheSton
   EXPECT_LT(p[0], 2.2) << "not over the stones";
 }
 
+// Ipopt in the loop keeps the deterministic mode bit-identical run to run.
+TEST(StackSwingTo, SameInputsGiveBitIdenticalTrials) {
+  cli::StackConfig c = cli::load_stack_config(src("config/stack_stepping_stones.yaml"));
+  c.report_dir.clear();
+  c.duration_s = 6.0;
+  Stack a(c), b(c);
+  a.run();
+  b.run();
+  EXPECT_GE(a.report().references, 2u) << a.report().summary;
+  EXPECT_EQ(a.report().trial_json, b.report().trial_json);
+  msg::GroundTruth ga, gb;
+  a.hal().ground_truth(ga);
+  b.hal().ground_truth(gb);
+  EXPECT_EQ(ga.world_T_base.translation, gb.world_T_base.translation);
+  EXPECT_EQ(ga.world_T_base.rotation, gb.world_T_base.rotation);
+}
+
 }  // namespace
 }  // namespace quadpips::app
