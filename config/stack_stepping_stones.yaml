@@ -15,6 +15,7 @@ walking:
   gaits: gaits.yaml
   reference: swing_to             # twist (operator twist, MPC footholds) | swing_to (the planner's)
   transitions: 5                  # stance transitions per swing-TO reference (1..5)
+  continuous: true                # the plan's next stances continue the reference: no stops
   regions: true                   # the MPC's touchdowns constrained to the planned regions
 camera_rate_hz: -1                # no camera: nothing perceives in this run
 seed: 1

@@ -41,7 +41,7 @@ StackConfig load_stack_config(const std::string& path) {
     }
   }
   if (auto w = root.find("walking")) {
-    w->expect_only({"gaits", "gait", "speed", "regions", "reference", "transitions"});
+    w->expect_only({"gaits", "gait", "speed", "regions", "reference", "transitions", "continuous"});
     c.walking = true;
     c.gaits_yaml = config::resolve_path(*w, w->get_string_or("gaits", "gaits.yaml"));
     if (!std::filesystem::exists(c.gaits_yaml)) {
@@ -54,6 +54,7 @@ StackConfig load_stack_config(const std::string& path) {
     c.walk_on_regions = w->get_bool_or("regions", true);
     c.walk_reference = w->get_enum_or("reference", "twist", {"twist", "swing_to"});
     c.swing_to_transitions = static_cast<int>(w->get_int_or("transitions", 4, 1, 5));
+    c.walk_continuous = w->get_bool_or("continuous", false);
     if (c.walk_reference == "swing_to" && c.planning_yaml.empty()) {
       w->at("reference").fail("swing_to needs the foothold planner: give the `planning` key");
     }

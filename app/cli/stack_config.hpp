@@ -36,6 +36,7 @@ struct StackConfig {
   // swing_to: the foothold planner's stances, through the swing TO, are the MPC's reference.
   std::string walk_reference = "twist";
   int swing_to_transitions = 4;  // stance transitions per swing-TO reference (swing_to)
+  bool walk_continuous = false;  // swing_to: the plan's next stances continue the reference (no stop)
   std::string report_dir;    // where run writes its report ("" = none)
   std::string record_path;   // record: the HAL traffic into this .qlog ("" = no recording)
   std::string replay_log;    // hal: replay, the log it serves (set by `quadpips replay`)

@@ -261,7 +261,7 @@ struct MpcTask final : Task {
         // Published late (a real-time solve longer than its row's period): it starts from a
         // standing robot, so it starts now instead of partly in the past.
         const TimeNs late = state.t_sample - reference->t_sample;
-        if (late > 0) {
+        if (late > 0 && reference->from_rest) {
           ++late_references;
           max_lateness = std::max(max_lateness, late);
           reference->t_sample = state.t_sample;
@@ -592,7 +592,8 @@ struct WorldRegionsTask final : Task {
 // last one completed), the newest foothold plan made since then becomes the MPC's reference:
 // its first `transitions` stance transitions, one Ipopt subproblem each, chained from the
 // measured state and assembled. Stop-and-go: each reference starts where the previous one left
-// the robot standing. A failed transition is never handed on: the converged ones before it are
+// the robot standing; with walking.continuous the plan's next stances continue the reference
+// before it ends (extend()), so the robot stops only when a plan runs out. A failed transition is never handed on: the converged ones before it are
 // (if any), and a ReplanRequest names the transition and Ipopt's status; with none converged
 // the robot keeps standing until a newer plan. Tipping off the reference drops it (the MPC holds
 // the stance). Ipopt allocates: this row is the planner's low-priority rate group.
@@ -603,7 +604,13 @@ struct SwingToTask final : Task {
   planning::reference::ReferenceConfig rcfg{};
   planning::reference::ReplanMonitor monitor{rcfg};
   std::size_t transitions;
-  std::vector<planning::swing_to::TransitionResult> results;
+  bool continuous;
+  std::vector<planning::swing_to::TransitionResult> results, next;
+  std::size_t used = 0;       // transitions in the current reference (results[0..used))
+  std::size_t plan_next = 0;  // the plan's stance the current reference ends at
+  TimeNs ref_start = 0;
+  bool extended = false;      // the current reference's continuation was attempted
+  std::uint64_t continuations = 0;
   std::unique_ptr<msg::FootholdPlan> plan = std::make_unique<msg::FootholdPlan>();
   std::unique_ptr<msg::PlanarRegions> regions = std::make_unique<msg::PlanarRegions>();
   std::unique_ptr<msg::ReferenceTrajectory> ref = std::make_unique<msg::ReferenceTrajectory>();
@@ -615,9 +622,55 @@ struct SwingToTask final : Task {
   double solve_ms_total = 0.0, solve_ms_max = 0.0;
   std::string last_failure;
   SwingToTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, int n,
-              const planning::swing_to::SwingToConfig& cfg)
+              const planning::swing_to::SwingToConfig& cfg, bool cont)
       : ch(c), srbd(control::mpc::SrbdModel::build(m, r)), to(srbd, cfg), transitions(static_cast<std::size_t>(n)),
-        results(static_cast<std::size_t>(n)) {}
+        continuous(cont), results(static_cast<std::size_t>(n)), next(static_cast<std::size_t>(n)) {}
+
+  void count(std::span<const planning::swing_to::TransitionResult> r, std::size_t ok) {
+    for (std::size_t i = 0; i < std::min(r.size(), ok + 1); ++i) {
+      iterations += static_cast<std::uint64_t>(r[i].iterations);
+      solve_ms_total += r[i].solve_ms;
+      solve_ms_max = std::max(solve_ms_max, r[i].solve_ms);
+    }
+    solved_transitions += ok;
+  }
+  // Continuous walking: once the current reference's last transition has begun, the plan's next
+  // stances are solved from that transition's final state and published as a reference that
+  // re-states the last transition (same knots, same times) and goes on from there; the MPC takes
+  // it mid-transition without a seam. Nothing converged: the current reference runs out and the
+  // robot stops to re-plan as in stop-and-go.
+  void extend(const TaskContext& c) {
+    extended = true;
+    const std::size_t m = std::min(transitions - 1, plan->count - 1 - plan_next);
+    next[0] = results[used - 1];
+    const planning::swing_to::StateVector start = results[used - 1].x[planning::swing_to::kKnots];
+    const std::size_t ok = to.solve_plan(*plan, plan_next, *regions, std::span(next.data() + 1, m), true, &start);
+    count(std::span<const planning::swing_to::TransitionResult>(next.data() + 1, m), ok);
+    if (ok < m) {
+      ++failed;
+      last_failure = next[1 + ok].message;
+      request(c, msg::ReplanCause::kSwingToFailed, next[1 + ok].transition, next[1 + ok].ipopt_status);
+    }
+    if (ok == 0) return;
+    const TimeNs t_start = ref_start + static_cast<TimeNs>(used - 1) * from_seconds(to.config().horizon);
+    planning::reference::AssemblyReport rep;
+    if (!planning::reference::assemble(std::span<const planning::swing_to::TransitionResult>(next.data(), 1 + ok), t_start, rcfg,
+                                       *ref, rep)) {
+      ++failed;
+      request(c, msg::ReplanCause::kSwingToFailed, rep.transition, rep.ipopt_status);
+      return;
+    }
+    ref->from_rest = false;
+    ch.reference.write(*ref, c.publish);
+    ++references;
+    ++continuations;
+    results.swap(next);
+    used = 1 + ok;
+    plan_next += ok;
+    ref_start = t_start;
+    ref_end = ref->t_sample + from_seconds(ref->knots[ref->count - 1].t);
+    extended = false;
+  }
 
   static double yaw_of(const msg::BaseState& s) {
     const auto& q = s.world_T_base.rotation;
@@ -648,7 +701,11 @@ struct SwingToTask final : Task {
         ch.replan.write(q, c.publish);
         return;
       }
-      if (q.cause != msg::ReplanCause::kReferenceCompleted) return;  // still on it
+      if (q.cause != msg::ReplanCause::kReferenceCompleted) {  // still on it
+        const TimeNs last_begins = ref_start + static_cast<TimeNs>(used - 1) * from_seconds(to.config().horizon);
+        if (continuous && !extended && plan_next + 1 < plan->count && state.t_sample >= last_begins) extend(c);
+        return;
+      }
       active = false;
     }
     if (ch.foothold_plan.read(c.read, *plan) == kNoLabel || ch.plan_regions.read(c.read, *regions) == kNoLabel) return;
@@ -657,12 +714,7 @@ struct SwingToTask final : Task {
     const planning::swing_to::StateVector x0 = srbd.state_from(state, yaw_of(state));
     const std::size_t ok = to.solve_plan(*plan, 0, *regions, std::span(results.data(), n), true, &x0);
     ++solves;
-    for (std::size_t i = 0; i < std::min(n, ok + 1); ++i) {
-      iterations += static_cast<std::uint64_t>(results[i].iterations);
-      solve_ms_total += results[i].solve_ms;
-      solve_ms_max = std::max(solve_ms_max, results[i].solve_ms);
-    }
-    solved_transitions += ok;
+    count(std::span<const planning::swing_to::TransitionResult>(results.data(), n), ok);
     if (ok < n) {
       ++failed;
       last_failure = results[ok].message;
@@ -679,9 +731,14 @@ struct SwingToTask final : Task {
       request(c, msg::ReplanCause::kSwingToFailed, rep.transition, rep.ipopt_status);
       return;
     }
+    ref->from_rest = true;
     ch.reference.write(*ref, c.publish);
     ++references;
     active = true;
+    used = ok;
+    plan_next = ok;
+    ref_start = ref->t_sample;
+    extended = false;
     ref_end = ref->t_sample + from_seconds(ref->knots[ref->count - 1].t);
   }
 };
@@ -820,7 +877,7 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
       // Ipopt's CPU-time limit would make references depend on the machine (as the planners'
       // wall-clock budgets): deterministic runs give each transition all the time it needs.
       if (cfg.mode != "real_time") tc.max_wall_time = 1e4;
-      s.swing_to = std::make_unique<SwingToTask>(*s.ch, *s.model, s.robot, cfg.swing_to_transitions, tc);
+      s.swing_to = std::make_unique<SwingToTask>(*s.ch, *s.model, s.robot, cfg.swing_to_transitions, tc, cfg.walk_continuous);
       s.ex.bind("swing_to", s.swing_to.get());
     }
   }
@@ -978,7 +1035,7 @@ StackReport Stack::report() const {
     r.references = w.references;
     r.swing_to_failures = w.failed;
     const std::uint64_t solved = std::max<std::uint64_t>(1, w.solved_transitions);
-    o << "swing_to: " << w.references << " references from " << w.solves << " plans, " << w.solved_transitions
+    o << "swing_to: " << w.references << " references (" << w.continuations << " continuations) from " << w.solves << " plans, " << w.solved_transitions
       << " transitions converged, " << w.failed << " failed, " << w.tipping << " dropped for tipping; Ipopt "
       << static_cast<double>(w.iterations) / static_cast<double>(solved) << " iterations and "
       << w.solve_ms_total / static_cast<double>(solved) << " ms per transition (max " << w.solve_ms_max << " ms)\n";

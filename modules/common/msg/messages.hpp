@@ -245,6 +245,9 @@ struct ReferenceTrajectory {
   std::uint32_t count = 0;
   std::array<ReferenceKnot, kMaxReferenceKnots> knots{};
   bool valid = false;
+  // Starts from a standing robot (all feet down, at rest): a late one may start on arrival. A
+  // continuation (false) re-states the tail of the reference it replaces and must keep its times.
+  bool from_rest = true;
 };
 
 // Why the reference task asks the foothold planner for a new plan (paper Sec. VI-A's monitor).
