@@ -1,5 +1,7 @@
 #include "sim_stub/depth_camera.hpp"
 
+#include "common/msg/pose.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -89,6 +91,23 @@ DepthCamera::DepthCamera(const TerrainScene& scene, const CameraIntrinsics& k, c
   axes_.resize(n);
   clean_.resize(w * h);
   (void)normal_table();
+}
+
+void DepthCamera::render(const math::Pose& world_T_camera, TimeNs t, msg::DepthImage& out, msg::LabelImage* labels) {
+  out.t_sample = t;
+  out.width = k_.width;
+  out.height = k_.height;
+  out.fx = static_cast<float>(k_.fx);
+  out.fy = static_cast<float>(k_.fy);
+  out.cx = static_cast<float>(k_.cx);
+  out.cy = static_cast<float>(k_.cy);
+  out.world_T_camera = msg::to_data(world_T_camera);
+  if (labels) {
+    labels->t_sample = t;
+    labels->width = k_.width;
+    labels->height = k_.height;
+  }
+  render(world_T_camera, out.depth.data(), labels ? labels->label.data() : nullptr);
 }
 
 void DepthCamera::render(const math::Pose& world_T_camera, float* depth, std::uint8_t* labels) {

@@ -57,6 +57,9 @@ class DepthCamera {
   // null) are width * height, row-major. Labels are msg::Steppability values, kUnknown where the
   // ray met nothing (or beyond max_range). Real-time safe.
   void render(const math::Pose& world_T_camera, float* depth, std::uint8_t* labels);
+  // A whole frame taken at time t: its header (t_sample, size, intrinsics, world_T_camera) and
+  // the depth (and labels, when given) above.
+  void render(const math::Pose& world_T_camera, TimeNs t, msg::DepthImage& out, msg::LabelImage* labels);
 
  private:
   struct Candidate {

@@ -1,3 +1,4 @@
+#include "common/msg/pose.hpp"
 #include "sim_stub/simulator.hpp"
 
 #include <Eigen/Dense>
@@ -20,13 +21,6 @@ constexpr double kDropClearance = 0.005;  // m the feet start above the terrain 
 
 bool finite(const msg::Joints& a) {
   return std::all_of(a.begin(), a.end(), [](double v) { return std::isfinite(v); });
-}
-
-msg::PoseData to_data(const math::Pose& p) {
-  msg::PoseData d;
-  d.rotation = {p.rotation.w(), p.rotation.x(), p.rotation.y(), p.rotation.z()};
-  d.translation = {p.translation.x(), p.translation.y(), p.translation.z()};
-  return d;
 }
 
 void fnv(std::uint64_t& h, const void* data, std::size_t n) {
@@ -438,7 +432,7 @@ void Simulator::read_sensors(msg::SensorSnapshot& out) {
 
 void Simulator::ground_truth(msg::GroundTruth& out) const {
   out.t_sample = time_;
-  out.world_T_base = to_data(base_pose());
+  out.world_T_base = msg::to_data(base_pose());
   out.linear_velocity = {d_->qvel[0], d_->qvel[1], d_->qvel[2]};
   out.angular_velocity = {d_->qvel[3], d_->qvel[4], d_->qvel[5]};
   out.foot_contact.fill(false);
@@ -456,22 +450,7 @@ void Simulator::ground_truth(msg::GroundTruth& out) const {
 }
 
 void Simulator::render_depth(msg::DepthImage& out, msg::LabelImage* labels) {
-  const CameraIntrinsics& k = camera_->intrinsics();
-  const math::Pose pose = camera_pose();
-  out.t_sample = time_;
-  out.width = k.width;
-  out.height = k.height;
-  out.fx = static_cast<float>(k.fx);
-  out.fy = static_cast<float>(k.fy);
-  out.cx = static_cast<float>(k.cx);
-  out.cy = static_cast<float>(k.cy);
-  out.world_T_camera = to_data(pose);
-  if (labels) {
-    labels->t_sample = time_;
-    labels->width = k.width;
-    labels->height = k.height;
-  }
-  camera_->render(pose, out.depth.data(), labels ? labels->label.data() : nullptr);
+  camera_->render(camera_pose(), time_, out, labels);
 }
 
 std::string Simulator::trial_json() const {

@@ -14,6 +14,7 @@
 #include "common/frame_pool.hpp"
 #include "common/let_channel.hpp"
 #include "common/msg/messages.hpp"
+#include "common/msg/pose.hpp"
 #include "common/robot/robot_description.hpp"
 #include "control/estimator/estimator.hpp"
 #include "common/math/se3.hpp"
@@ -60,6 +61,8 @@ namespace {
 
 using exec::Task;
 using exec::TaskContext;
+
+double yaw_of(const msg::BaseState& s) { return math::yaw_of(msg::to_pose(s.world_T_base).rotation); }
 
 // Every channel between tasks of the wired stack.
 struct Channels {
@@ -276,10 +279,6 @@ struct MpcTask final : Task {
     return on_reference;
   }
 
-  static double yaw_of(const msg::BaseState& s) {
-    const auto& r = s.world_T_base.rotation;
-    return math::yaw_of(Eigen::Quaterniond(r[0], r[1], r[2], r[3]));
-  }
   void operator_twist(double t) {
     const Eigen::Vector2d p(state.world_T_base.translation[0], state.world_T_base.translation[1]);
     const Eigen::Vector2d to_goal = Eigen::Vector2d(goal.x, goal.y) - p;
@@ -672,10 +671,6 @@ struct SwingToTask final : Task {
     extended = false;
   }
 
-  static double yaw_of(const msg::BaseState& s) {
-    const auto& q = s.world_T_base.rotation;
-    return math::yaw_of(Eigen::Quaterniond(q[0], q[1], q[2], q[3]));
-  }
   void request(const TaskContext& c, msg::ReplanCause cause, std::uint32_t transition, std::int32_t ipopt) {
     msg::ReplanRequest q;
     q.t_sample = state.t_sample;

@@ -825,7 +825,7 @@ std::size_t LeggedEgocan::apply_labels(const msg::StepLabelFrame& frame) {
   f.label = frame.label.data();
   f.lw = f.w;
   f.lh = f.h;
-  f.world_T_camera = pose_from_msg(frame.world_T_camera);
+  f.world_T_camera = msg::to_pose(frame.world_T_camera);
   return impl_->apply(f);
 }
 
@@ -835,7 +835,7 @@ void LeggedEgocan::publish_floor(msg::EgocanFloorImage& out) {
   out.t_sample = m.t;
   out.size = m.s;
   out.f_low = m.cfg.resolved_f_low();
-  out.world_T_egocan = pose_to_msg(m.world_T_E);
+  out.world_T_egocan = msg::to_data(m.world_T_E);
   const float* K = m.key[m.cur].data() + m.base_low;
   const EgocanPixel* P = m.px[m.cur].data() + m.base_low;
   const float* Ksp = m.spill_key[m.cur].data();  // the lower cap's second points
@@ -959,18 +959,6 @@ const LeggedEgocan::Stats& LeggedEgocan::last_stats() const { return impl_->stat
 
 // ---------------------------------------------------------------------------------------- helpers
 
-math::Pose pose_from_msg(const msg::PoseData& p) {
-  return math::Pose{math::Quat(p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]).normalized(),
-                    math::Vec3(p.translation[0], p.translation[1], p.translation[2])};
-}
-
-msg::PoseData pose_to_msg(const math::Pose& p) {
-  msg::PoseData d;
-  d.rotation = {p.rotation.w(), p.rotation.x(), p.rotation.y(), p.rotation.z()};
-  d.translation = {p.translation.x(), p.translation.y(), p.translation.z()};
-  return d;
-}
-
 // --------------------------------------------------------------------------------------- pipeline
 
 EgocanPipeline::EgocanPipeline(const EgocanSettings& settings, const math::Pose& base_T_camera)
@@ -987,7 +975,7 @@ EgocanPipeline::~EgocanPipeline() = default;
 void EgocanPipeline::on_depth_frame(const msg::DepthImage& raw, const msg::LabelImage* labels) {
   conditioner_.condition(raw, *depth_);
   estimator_.compute(*depth_, *normals_);
-  egocan_.insert(*depth_, normals_.get(), labels, pose_from_msg(depth_->world_T_camera));
+  egocan_.insert(*depth_, normals_.get(), labels, msg::to_pose(depth_->world_T_camera));
 }
 
 bool EgocanPipeline::on_step_labels(const msg::StepLabelFrame& frame) {
@@ -1000,7 +988,7 @@ bool EgocanPipeline::on_step_labels(const msg::StepLabelFrame& frame) {
 
 void EgocanPipeline::on_base_state(const msg::BaseState& state) {
   if (!state.valid) return;
-  const math::Pose world_T_camera = pose_from_msg(state.world_T_base) * base_T_camera_;
+  const math::Pose world_T_camera = msg::to_pose(state.world_T_base) * base_T_camera_;
   egocan_.propagate(LeggedEgocan::egocan_frame(world_T_camera), state.t_sample);
 }
 

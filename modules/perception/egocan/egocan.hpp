@@ -59,6 +59,7 @@
 #include "common/clock.hpp"
 #include "common/math/se3.hpp"
 #include "common/msg/messages.hpp"
+#include "common/msg/pose.hpp"
 #include "perception/normals/normals.hpp"
 
 namespace quadpips::config {
@@ -203,8 +204,6 @@ class LeggedEgocan {
   std::unique_ptr<Impl> impl_;
 };
 
-math::Pose pose_from_msg(const msg::PoseData& p);
-msg::PoseData pose_to_msg(const math::Pose& p);
 
 // The egocan task's whole chain, ready for the executive: per depth frame condition -> normals ->
 // insert; per base state (>= 150 Hz) propagate to the camera's current egocan frame; publish

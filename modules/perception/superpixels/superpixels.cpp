@@ -1,3 +1,4 @@
+#include "common/msg/pose.hpp"
 #include "perception/superpixels/superpixels.hpp"
 
 #include <algorithm>
@@ -18,13 +19,6 @@ constexpr float kDegToRad = 0.017453292519943295f;
 // Four floats as one GCC generic vector (one SSE or NEON register): sums in four interleaved
 // lanes, added in a fixed order at the end (float sums do not vectorise without reassociation).
 using v4f = float __attribute__((vector_size(16)));
-
-math::Pose to_pose(const msg::PoseData& d) {
-  math::Pose p;
-  p.rotation = math::Quat(d.rotation[0], d.rotation[1], d.rotation[2], d.rotation[3]).normalized();
-  p.translation = math::Vec3(d.translation[0], d.translation[1], d.translation[2]);
-  return p;
-}
 
 // splitmix64: a small, fast, well-mixed generator; seeded per (seed, cluster, round).
 struct Rng {
@@ -985,7 +979,7 @@ void Superpixels::update(const msg::EgocanFloorImage& floor) {
   size_ = std::clamp(floor.size, 0, msg::kFloorMaxSize);
   f_low_ = floor.f_low > 0.0 ? floor.f_low : 1.0;
   t_sample_ = floor.t_sample;
-  world_T_egocan_ = to_pose(floor.world_T_egocan);
+  world_T_egocan_ = msg::to_pose(floor.world_T_egocan);
   n_clusters_ = 0;
   n_segments_ = 0;
   if (size_ == 0) {

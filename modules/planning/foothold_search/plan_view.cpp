@@ -1,3 +1,4 @@
+#include "common/msg/pose.hpp"
 #include "planning/foothold_search/plan_view.hpp"
 
 #pragma GCC diagnostic push
@@ -23,12 +24,6 @@ namespace quadpips::planning {
 namespace {
 
 using math::Vec3;
-
-Vec3 to_vec(const msg::Vec3f& v) { return Vec3(v[0], v[1], v[2]); }
-math::Pose to_pose(const msg::PoseData& p) {
-  return math::Pose{math::Quat(p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]).normalized(),
-                    to_vec(p.translation)};
-}
 
 struct Frame {
   double x0 = 0, y1 = 0, ppm = 1;
@@ -69,7 +64,7 @@ std::string write_plan_view(const std::string& png_path, const msg::PlanarRegion
   };
   for (std::uint32_t i = 0; i < n; ++i) {
     const msg::PlanarRegion& r = regions.regions[i];
-    const math::Pose pose = to_pose(r.world_T_region);
+    const math::Pose pose = msg::to_pose(r.world_T_region);
     for (std::size_t k = 0; k < r.n_vertices && k < msg::kMaxRegionVertices; ++k) {
       const Vec3 w = pose * Vec3(r.boundary[k][0], r.boundary[k][1], 0.0);
       outlines[i].push_back(w);
@@ -127,10 +122,10 @@ std::string write_plan_view(const std::string& png_path, const msg::PlanarRegion
   if (torso != nullptr && torso->count > 0) {
     const int tick = std::max(3, static_cast<int>(0.08 * fr.ppm));
     for (std::uint32_t i = 0; i < torso->count && i < msg::kMaxTorsoPath; ++i) {
-      const math::Pose p = to_pose(torso->poses[i]);
+      const math::Pose p = msg::to_pose(torso->poses[i]);
       const cv::Point c = fr.px(p.translation.x(), p.translation.y());
       if (i > 0) {
-        const math::Pose q = to_pose(torso->poses[i - 1]);
+        const math::Pose q = msg::to_pose(torso->poses[i - 1]);
         cv::line(img, fr.px(q.translation.x(), q.translation.y()), c, cv::Scalar(180, 0, 180), 2, cv::LINE_AA);
       }
       const double yaw = math::yaw_of(p.rotation);
@@ -138,7 +133,7 @@ std::string write_plan_view(const std::string& png_path, const msg::PlanarRegion
                         c.y - static_cast<int>(std::lround(tick * std::sin(yaw))));
       cv::line(img, c, e, cv::Scalar(180, 0, 180), 1, cv::LINE_AA);
     }
-    const math::Pose lg = to_pose(torso->local_goal);
+    const math::Pose lg = msg::to_pose(torso->local_goal);
     cv::circle(img, fr.px(lg.translation.x(), lg.translation.y()), std::max(5, static_cast<int>(0.06 * fr.ppm)),
                cv::Scalar(180, 0, 180), 2, cv::LINE_AA);
   }
@@ -148,7 +143,7 @@ std::string write_plan_view(const std::string& png_path, const msg::PlanarRegion
     const std::uint32_t count = std::min<std::uint32_t>(plan->count, msg::kMaxStances);
     for (std::uint32_t s = 0; s < count; ++s) {
       const msg::Stance& st = plan->stances[s];
-      const math::Pose t = to_pose(st.torso);
+      const math::Pose t = msg::to_pose(st.torso);
       const std::array<std::array<double, 2>, 4> corner{{{style.hip[0], style.hip[1]},
                                                          {style.hip[0], -style.hip[1]},
                                                          {-style.hip[0], -style.hip[1]},

@@ -110,7 +110,7 @@ void BM_Steppability_ApplyLabels(benchmark::State& state) {
   std::copy(d->depth.begin(), d->depth.begin() + n, frame->depth.begin());
   std::copy(labels->label.begin(), labels->label.begin() + n, frame->label.begin());
   LeggedEgocan ego(EgocanConfig{});
-  const math::Pose cam = pose_from_msg(d->world_T_camera);
+  const math::Pose cam = msg::to_pose(d->world_T_camera);
   ego.insert(*d, nullptr, nullptr, cam);
   // The robot moved 5 cm on since the labelled frame.
   ego.propagate(LeggedEgocan::egocan_frame(math::Pose{cam.rotation, cam.translation + math::Vec3(0.05, 0, 0)}), 1);

@@ -47,7 +47,7 @@ void pattern_labels(const msg::DepthImage& d, msg::LabelImage& out) {
   out.t_sample = d.t_sample;
   out.width = d.width;
   out.height = d.height;
-  const math::Pose wTc = testing::pose_from_data(d.world_T_camera);
+  const math::Pose wTc = msg::to_pose(d.world_T_camera);
   for (int v = 0; v < d.height; ++v) {
     for (int u = 0; u < d.width; ++u) {
       const std::size_t i = static_cast<std::size_t>(v * d.width + u);
@@ -258,7 +258,7 @@ TEST(EgocanLabels, OlderFramesLabelsAppliedAfterTheRobotMovedLandOnTheRightPixel
   frame->fy = f0.small->fy;
   frame->cx = f0.small->cx;
   frame->cy = f0.small->cy;
-  frame->world_T_camera = pose_to_msg(cam0);
+  frame->world_T_camera = msg::to_data(cam0);
   std::copy(f0.small->depth.begin(), f0.small->depth.begin() + 160 * 120, frame->depth.begin());
   std::copy(f0.labels->label.begin(), f0.labels->label.begin() + 160 * 120, frame->label.begin());
   EXPECT_EQ(b.apply_labels(*frame), n);
@@ -296,7 +296,7 @@ TEST(EgocanLabels, PipelineAppliesOnlyFreshLabels) {
   frame->fy = f.small->fy;
   frame->cx = f.small->cx;
   frame->cy = f.small->cy;
-  frame->world_T_camera = pose_to_msg(cam0);
+  frame->world_T_camera = msg::to_data(cam0);
   std::copy(f.small->depth.begin(), f.small->depth.begin() + 160 * 120, frame->depth.begin());
   std::copy(f.labels->label.begin(), f.labels->label.begin() + 160 * 120, frame->label.begin());
   EgocanSettings st;
@@ -329,7 +329,7 @@ TEST(EgocanLabels, NoHeapAllocationInInsertApplyPublish) {
   frame->fy = f0.small->fy;
   frame->cx = f0.small->cx;
   frame->cy = f0.small->cy;
-  frame->world_T_camera = pose_to_msg(cam0);
+  frame->world_T_camera = msg::to_data(cam0);
   std::copy(f0.small->depth.begin(), f0.small->depth.begin() + 160 * 120, frame->depth.begin());
   std::copy(f0.labels->label.begin(), f0.labels->label.begin() + 160 * 120, frame->label.begin());
   auto img = std::make_unique<msg::EgocanFloorImage>();

@@ -31,7 +31,7 @@ namespace sf = quadpips::testing::simframes;
 // point lies on; NaN on misses and within 1 cm of a face edge (where a 5 x 5 window straddles two
 // faces and no estimator is expected to be right).
 void true_normals(const sf::SimWorld& w, const msg::DepthImage& clean, NormalImage& truth) {
-  const math::Pose T = sf::pose_from_data(clean.world_T_camera);
+  const math::Pose T = msg::to_pose(clean.world_T_camera);
   const Eigen::Matrix3d R = T.rotation.toRotationMatrix();
   truth.width = clean.width;
   truth.height = clean.height;
@@ -168,7 +168,7 @@ struct Retention {
 std::vector<std::size_t> footprint_pixels(const sf::SimWorld& w, const msg::EgocanFloorImage& img,
                                           const math::Pose& world_T_base) {
   std::vector<std::size_t> out;
-  const math::Pose E = sf::pose_from_data(img.world_T_egocan);
+  const math::Pose E = msg::to_pose(img.world_T_egocan);
   const math::Pose base_T_world = world_T_base.inverse();
   const double c = 0.5 * img.size;
   for (int v = 0; v < img.size; ++v) {
@@ -221,7 +221,7 @@ std::vector<WalkResult> walk(sf::SimWorld& w, const std::vector<AttritionFix>& f
     msg::BaseState bs;
     bs.valid = true;
     bs.t_sample = from_seconds(t);
-    bs.world_T_base = sf::pose_to_data(world_T_base);
+    bs.world_T_base = msg::to_data(world_T_base);
     for (auto& p : pipes) p->on_base_state(bs);
     if (j % per_frame != 0) continue;
     w.render(world_T_base * w.base_T_camera(), true, static_cast<std::uint64_t>(j + 1), *raw, labels.get(), bs.t_sample);

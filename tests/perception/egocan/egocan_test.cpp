@@ -79,7 +79,7 @@ struct FloorCheck {
 // f_low, world_T_egocan) and measures its distance to the true surface and its normal's error.
 FloorCheck check_floor(const msg::EgocanFloorImage& img, const DepthScene& s) {
   FloorCheck r;
-  const math::Pose world_T_E = testing::pose_from_data(img.world_T_egocan);
+  const math::Pose world_T_E = msg::to_pose(img.world_T_egocan);
   const double c = 0.5 * img.size;
   std::vector<double> dist, ang;
   for (int v = 0; v < img.size; ++v) {
@@ -267,7 +267,7 @@ TEST(Egocan, PropagatedFloorStaysOnTheTrueSurface) {
     }
     const math::Pose expect = LeggedEgocan::egocan_frame(
         testing::go2_world_T_camera(R * std::sin(yaw_end), R * (1 - std::cos(yaw_end)), yaw_end));
-    const math::Pose got = testing::pose_from_data(img->world_T_egocan);
+    const math::Pose got = msg::to_pose(img->world_T_egocan);
     EXPECT_LT((got.translation - expect.translation).norm(), 1e-9);
     EXPECT_LT(got.rotation.angularDistance(expect.rotation), 1e-9);
   }
@@ -357,7 +357,7 @@ TEST(Egocan, LabelsTravelWithThePoints) {
       if (!(img->flags[i] & msg::floor_flags::kValid)) continue;
       // Left of the camera (x_E < 0, u < 128 before the small turn) is the image's left half.
       const double y = img->abs_y[i];
-      const double xw = (testing::pose_from_data(img->world_T_egocan) *
+      const double xw = (msg::to_pose(img->world_T_egocan) *
                          Eigen::Vector3d((u + 0.5 - 128) / img->f_low * y, y, (v + 0.5 - 128) / img->f_low * y))
                             .y();
       if (std::fabs(xw) < 0.02) continue;  // the seam
@@ -478,7 +478,7 @@ TEST(Egocan, PipelineUsesTheRobotYamlCamera) {
   cm.fy = go2.camera.fy;
   cm.cx = go2.camera.cx;
   cm.cy = go2.camera.cy;
-  const math::Pose world_T_camera = testing::pose_from_data(bs.world_T_base) * base_T_camera;
+  const math::Pose world_T_camera = msg::to_pose(bs.world_T_base) * base_T_camera;
   testing::render_depth(s, world_T_camera, cm, *raw, nullptr, nullptr, 0.0f);
   raw->t_sample = bs.t_sample;
   pipe.on_depth_frame(*raw);

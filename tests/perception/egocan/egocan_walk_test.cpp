@@ -41,7 +41,7 @@ struct Retention {
 // Floor pixels whose ground point (ground at z = 0) lies under the footprint at world_T_base.
 Retention footprint_retention(const msg::EgocanFloorImage& img, const SurfaceView& low, const math::Pose& world_T_base) {
   Retention r;
-  const math::Pose E = testing::pose_from_data(img.world_T_egocan);
+  const math::Pose E = msg::to_pose(img.world_T_egocan);
   const double h = E.translation.z();  // |y| of the ground: E's y axis is vertical
   const math::Pose base_T_world = world_T_base.inverse();
   const double c = 0.5 * img.size;
@@ -86,7 +86,7 @@ void walk(bool trot, std::vector<WalkResult>& out, const std::vector<AttritionFi
     msg::BaseState bs;
     bs.valid = true;
     bs.t_sample = from_seconds(t);
-    bs.world_T_base = testing::pose_to_data(world_T_base);
+    bs.world_T_base = msg::to_data(world_T_base);
     for (auto& p : pipes) p->on_base_state(bs);
     if (j % per_frame != 0) continue;
     testing::NoiseModel noise;

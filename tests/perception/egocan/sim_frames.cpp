@@ -30,18 +30,6 @@ void up_axis(const Eigen::Matrix3d& R, int& axis, double& sign) {
 
 }  // namespace
 
-math::Pose pose_from_data(const msg::PoseData& p) {
-  return math::Pose{math::Quat(p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]).normalized(),
-                    Eigen::Vector3d(p.translation[0], p.translation[1], p.translation[2])};
-}
-
-msg::PoseData pose_to_data(const math::Pose& p) {
-  msg::PoseData d;
-  d.rotation = {p.rotation.w(), p.rotation.x(), p.rotation.y(), p.rotation.z()};
-  d.translation = {p.translation.x(), p.translation.y(), p.translation.z()};
-  return d;
-}
-
 SimWorld::SimWorld(const std::string& robot, const std::string& world) {
   const std::string root = source_dir();
   sim::SimOptions opt;
@@ -66,21 +54,8 @@ void SimWorld::render(const math::Pose& world_T_camera, bool noise, std::uint64_
                       msg::LabelImage* labels, TimeNs t) {
   sim::DepthCamera& cam = noise ? *noisy_ : *clean_;
   cam.reseed(seed);
+  cam.render(world_T_camera, t, out, labels);
   const sim::CameraIntrinsics& k = cam.intrinsics();
-  out.t_sample = t;
-  out.width = k.width;
-  out.height = k.height;
-  out.fx = static_cast<float>(k.fx);
-  out.fy = static_cast<float>(k.fy);
-  out.cx = static_cast<float>(k.cx);
-  out.cy = static_cast<float>(k.cy);
-  out.world_T_camera = pose_to_data(world_T_camera);
-  if (labels) {
-    labels->t_sample = t;
-    labels->width = k.width;
-    labels->height = k.height;
-  }
-  cam.render(world_T_camera, out.depth.data(), labels ? labels->label.data() : nullptr);
   if (!labels || sim_->world().ground.role != sim::Role::kHazard) return;
   // A hazard ground (a pit floor) is no terrain: any contact fails the trial. sim_stub's auto
   // label policy still calls the ground steppable, so its pixels are relabelled non-passable,

@@ -13,6 +13,7 @@
 #include <memory>
 #include <string>
 
+#include "common/msg/pose.hpp"
 #include "common/clock.hpp"
 #include "common/math/se3.hpp"
 #include "common/msg/messages.hpp"
@@ -68,7 +69,5 @@ class SimWorld {
   double base_height_ = 0.287;
 };
 
-math::Pose pose_from_data(const msg::PoseData& p);
-msg::PoseData pose_to_data(const math::Pose& p);
 
 }  // namespace quadpips::testing::simframes

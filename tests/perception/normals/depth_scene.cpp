@@ -98,7 +98,7 @@ void render_depth(const DepthScene& scene, const math::Pose& world_T_camera, con
   out.fy = static_cast<float>(cam.fy);
   out.cx = static_cast<float>(cam.cx);
   out.cy = static_cast<float>(cam.cy);
-  out.world_T_camera = pose_to_data(world_T_camera);
+  out.world_T_camera = msg::to_data(world_T_camera);
   if (truth) {
     truth->width = cam.width;
     truth->height = cam.height;
@@ -147,18 +147,6 @@ math::Pose go2_world_T_camera(double x, double y, double yaw, double base_height
   const math::Pose world_T_base{math::quat_from_rpy(roll, pitch, yaw),
                                 Eigen::Vector3d(x, y, base_height)};
   return world_T_base * go2_base_T_camera();
-}
-
-math::Pose pose_from_data(const msg::PoseData& p) {
-  return math::Pose{math::Quat(p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]).normalized(),
-                    Eigen::Vector3d(p.translation[0], p.translation[1], p.translation[2])};
-}
-
-msg::PoseData pose_to_data(const math::Pose& p) {
-  msg::PoseData d;
-  d.rotation = {p.rotation.w(), p.rotation.x(), p.rotation.y(), p.rotation.z()};
-  d.translation = {p.translation.x(), p.translation.y(), p.translation.z()};
-  return d;
 }
 
 struct OpenCvFals::Impl {

@@ -13,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+#include "common/msg/pose.hpp"
 #include "common/math/se3.hpp"
 #include "common/msg/messages.hpp"
 #include "perception/normals/normals.hpp"
@@ -76,8 +77,6 @@ math::Pose go2_base_T_camera();
 math::Pose go2_world_T_camera(double x, double y, double yaw, double base_height = 0.287,
                               double roll = 0.0, double pitch = 0.0);
 
-math::Pose pose_from_data(const msg::PoseData& p);
-msg::PoseData pose_to_data(const math::Pose& p);
 
 // OpenCV's FALS normals (cv::rgbd::RgbdNormals, RGBD_NORMALS_METHOD_FALS, window 5), the anchor
 // the issue compares against. The estimator is built once; compute() runs depthTo3d + FALS on a

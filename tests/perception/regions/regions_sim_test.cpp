@@ -146,7 +146,7 @@ std::vector<tt::TruthSample> truth_samples(const sf::SimWorld& w, const Truth& t
                                            const msg::EgocanFloorImage& floor, const std::vector<math::Pose>& seen_from,
                                            double max_abs_y, double v_fov, bool floor_only, const tt::EvalOptions& opt) {
   std::vector<tt::TruthSample> out;
-  const math::Pose E = sf::pose_from_data(floor.world_T_egocan);
+  const math::Pose E = msg::to_pose(floor.world_T_egocan);
   const math::Pose Einv = E.inverse();
   const int n = static_cast<int>(std::ceil(opt.radius / opt.truth_sample));
   const Eigen::Vector3d b = world_T_base.translation;
@@ -323,7 +323,7 @@ Figures walk(const std::string& world, const std::vector<double>& checkpoints) {
     msg::BaseState bs;
     bs.valid = true;
     bs.t_sample = from_seconds(t);
-    bs.world_T_base = sf::pose_to_data(base);
+    bs.world_T_base = msg::to_data(base);
     pipe.on_base_state(bs);
     if (j % per_frame != 0) continue;
     const math::Pose cam = base * w.base_T_camera();
@@ -368,7 +368,7 @@ Figures walk(const std::string& world, const std::vector<double>& checkpoints) {
     }
     {
       // Where the uncovered truth goes: floor flags, superpixel pixel state, segments, regions.
-      const math::Pose E = sf::pose_from_data(floor->world_T_egocan);
+      const math::Pose E = msg::to_pose(floor->world_T_egocan);
       std::size_t valid = 0, measured = 0, segmented = 0, xy_in = 0;
       for (const auto& ts : samples) {
         const Eigen::Vector3d pE = E.inverse() * ts.p;
@@ -532,7 +532,7 @@ TEST(WarmStartSim, HalvesRegionJitterStandingStill) {
       msg::BaseState bs;
       bs.valid = true;
       bs.t_sample = from_seconds(t);
-      bs.world_T_base = sf::pose_to_data(base);
+      bs.world_T_base = msg::to_data(base);
       pipe.on_base_state(bs);
       if (j % per_frame != 0) continue;
       const int f = j / per_frame;
