@@ -17,6 +17,7 @@ namespace {
 constexpr std::size_t kGroundIndex = SIZE_MAX;
 constexpr int kEdgeSamples = 9;
 constexpr double kProbeOffset = 0.02;  // m outside a face where the neighbouring terrain is read
+constexpr int kFootprintSamples = 16;  // directions around a round object's footprint
 
 Steppability fixed_label(LabelPolicy p) {
   switch (p) {
@@ -164,6 +165,29 @@ double TerrainScene::side_discontinuity(int self, const std::vector<Eigen::Vecto
   return worst_h;
 }
 
+double TerrainScene::footprint_support(int self, const WorldGeom& g) const {
+  const TerrainGeom& t = geoms_[static_cast<std::size_t>(self)];
+  // Horizontal footprint of a sphere (radius r) or of a segment of half length h along the local
+  // z axis swept by r (capsule, lying cylinder): its support function in direction d is
+  // |h a.d| + r, a the axis projected on the ground.
+  double h = 0.0;
+  if (t.shape == Shape::kCapsule) h = std::max(0.0, g.length / 2 - g.radius);
+  if (t.shape == Shape::kCylinder) h = g.length / 2;
+  const Eigen::Vector3d axis = t.R.col(2);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < kFootprintSamples; ++k) {
+    const double a = 2.0 * M_PI * k / kFootprintSamples;
+    const Eigen::Vector2d d(std::cos(a), std::sin(a));
+    const double reach = std::abs(h * (axis.x() * d.x() + axis.y() * d.y())) + g.radius + kProbeOffset;
+    int below = -1;
+    const double z = height_at(t.centre.x() + reach * d.x(), t.centre.y() + reach * d.y(), self, &below);
+    // A pit is no place to step from: a barrier lying across a beam is measured from the beam.
+    if (below >= 0 && geoms_[static_cast<std::size_t>(below)].role == Role::kHazard) continue;
+    lowest = std::min(lowest, z);
+  }
+  return std::isfinite(lowest) ? lowest : height_at(t.centre.x(), t.centre.y(), self);
+}
+
 void TerrainScene::resolve_labels(const World& world) {
   geoms_[0].face_label.fill(world.ground.label == LabelPolicy::kAuto ? Steppability::kSteppable
                                                                       : fixed_label(world.ground.label));
@@ -179,8 +203,12 @@ void TerrainScene::resolve_labels(const World& world) {
     auto sample_edge = [&](const Eigen::Vector3d& a_local, const Eigen::Vector3d& b_local, const Eigen::Vector3d& n_local) {
       edge.clear();
       out.clear();
+      // Samples stop kProbeOffset short of the edge's ends: a probe off a corner reads the
+      // terrain beside the neighbouring face (the floor beside a stair), not in front of this one.
+      const double length = (b_local - a_local).norm();
+      const double inset = length > 0.0 ? std::min(kProbeOffset, 0.25 * length) / length : 0.0;
       for (int k = 0; k < kEdgeSamples; ++k) {
-        const double s = static_cast<double>(k) / (kEdgeSamples - 1);
+        const double s = inset + (1.0 - 2.0 * inset) * static_cast<double>(k) / (kEdgeSamples - 1);
         edge.push_back(t.centre + t.R * (a_local + s * (b_local - a_local)));
         out.push_back(t.R * n_local);
       }
@@ -251,8 +279,10 @@ void TerrainScene::resolve_labels(const World& world) {
         if (t.shape == Shape::kSphere) top += g.radius;
         if (t.shape == Shape::kCapsule) top += c * (g.length / 2 - g.radius) + g.radius;
         if (t.shape == Shape::kCylinder) top += c * g.length / 2 + g.radius * std::sqrt(std::max(0.0, 1 - c * c));
-        const double support = height_at(t.centre.x(), t.centre.y(), self);
-        t.face_label.fill(by_discontinuity(top - support));
+        // The step a foot meets is the top over the lowest terrain around the footprint, not
+        // over what lies under the centre: in clutter the centre may sit inside another object
+        // while the shape still rises its full height over the floor beside it.
+        t.face_label.fill(by_discontinuity(top - footprint_support(self, g)));
         break;
       }
     }

@@ -10,7 +10,8 @@
 //     height discontinuity at its top edge (edge height minus the terrain just outside the face,
 //     sampled along the edge) is <= h_swing_max, else non-passable;
 //   sphere, capsule, lying cylinder (a pole or pipe): passable when its top is <= h_swing_max above
-//     the terrain under it, else non-passable;
+//     the lowest terrain just outside its footprint (16 directions; hazards, a pit, skipped), else
+//     non-passable;
 //   the ground: steppable.
 // A geom's explicit `label` overrides the policy on all its faces.
 #include <mujoco/mujoco.h>
@@ -77,6 +78,9 @@ class TerrainScene {
   void resolve_labels(const World& world);
   double side_discontinuity(int self, const std::vector<Eigen::Vector3d>& edge,
                             const std::vector<Eigen::Vector3d>& outward) const;
+  // Lowest non-hazard terrain (other entries) just outside a round object's horizontal footprint;
+  // the terrain under its centre when every probe falls in a hazard.
+  double footprint_support(int self, const WorldGeom& g) const;
 
   std::vector<TerrainGeom> geoms_;
   double ground_z_ = 0.0;

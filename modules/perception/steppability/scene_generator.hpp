@@ -10,7 +10,8 @@
 //               their height discontinuity vs h_swing_max
 //   ramp        wedge: top steppable, sides by discontinuity
 //   cylinder    upright: cap steppable, side by discontinuity
-//   sphere      resting or partly sunk: passable when its top is <= h_swing_max over its support
+//   sphere      resting or partly sunk: passable when its top is <= h_swing_max over the lowest
+//               terrain around its footprint
 //   semisphere  a sphere centred on its support: the same rule
 //   pole        thin lying cylinder (r 1.5-5 cm): by its top height
 //   pipe        thick lying cylinder (r 6-25 cm): by its top height

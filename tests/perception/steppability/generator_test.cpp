@@ -12,6 +12,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "common/robot/robot_description.hpp"
 #include "perception/steppability/scene_generator.hpp"
@@ -68,15 +69,17 @@ TEST(StepGenerator, SameSeedSameFilesOtherSeedOtherFiles) {
   std::filesystem::remove_all(root);
 }
 
-// Renders `g` alone on flat ground in front of the nominal camera and returns the labels of the
-// pixels that see it (its depth differs from the empty scene's).
-std::array<std::size_t, 4> object_labels(const sim::WorldGeom& g) {
+// Renders `geoms` on flat ground in front of the nominal camera and returns the labels of the
+// pixels that see them (their depth differs from the empty scene's).
+std::array<std::size_t, 4> object_labels(const std::vector<sim::WorldGeom>& geoms) {
   const robot::RobotDescription& robot = robot_go2();
   sim::World empty;
   empty.name = empty.file = "empty";
   sim::World w = empty;
-  w.geoms.push_back(g);
-  w.geoms.back().name = "object";
+  for (const sim::WorldGeom& g : geoms) {
+    w.geoms.push_back(g);
+    w.geoms.back().name = "object" + std::to_string(w.geoms.size());
+  }
   sim::DepthNoise off;
   off.enabled = false;
   SceneRenderer r0(robot, empty, off, 1), r1(robot, w, off, 1);
@@ -96,6 +99,8 @@ std::array<std::size_t, 4> object_labels(const sim::WorldGeom& g) {
   }
   return hist;
 }
+
+std::array<std::size_t, 4> object_labels(const sim::WorldGeom& g) { return object_labels(std::vector<sim::WorldGeom>{g}); }
 
 double top_height(const sim::WorldGeom& g) {
   switch (g.shape) {
@@ -200,6 +205,39 @@ TEST(StepGenerator, HandPickedPolicyCases) {
   EXPECT_EQ(h[1] + h[3], 0u);
   h = object_labels(round(sim::Shape::kSphere, 0.3, 0.0));
   EXPECT_EQ(h[1] + h[2], 0u);
+  // Clutter: the 0.3 m semisphere with a 0.2 m box hidden inside it still rises 0.3 m over the
+  // floor beside it (the terrain under its centre, the box top, would make it passable).
+  sim::WorldGeom inner;
+  inner.shape = sim::Shape::kBox;
+  inner.size = Eigen::Vector3d(0.2, 0.2, 0.2);
+  inner.pos = Eigen::Vector3d(0.7, 0, 0.1);
+  h = object_labels({inner, round(sim::Shape::kSphere, 0.3, 0.0)});
+  EXPECT_GT(h[3], 20u);
+  EXPECT_EQ(h[1] + h[2], 0u);
+  // A 5 cm ball on a wide 0.17 m box: 0.10 m over the box top around it, passable; the box's
+  // 0.17 m sides are not.
+  sim::WorldGeom table = inner;
+  table.size = Eigen::Vector3d(0.8, 0.8, 0.17);
+  table.pos = Eigen::Vector3d(0.9, 0, 0.085);
+  sim::WorldGeom ball = round(sim::Shape::kSphere, 0.05, 0.22);
+  ball.pos.x() = 0.65;
+  h = object_labels({table, ball});
+  EXPECT_GT(h[2], 20u) << "the ball";
+  EXPECT_GT(h[3], 20u) << "the box sides";
+  // Stairs of 7 cm rises, 0.28 m at the top: every riser is a 7 cm step, passable, however high
+  // it stands (a probe off a riser's end once read the floor beside the stair).
+  std::vector<sim::WorldGeom> stairs;
+  for (int i = 0; i < 4; ++i) {
+    sim::WorldGeom step = inner;
+    step.size = Eigen::Vector3d(0.25, 3.0, 0.07 * (i + 1));
+    const double d = 0.6 + 0.25 * i, yaw = 0.3;  // yawed: the rounding at the ends is not exact
+    step.pos = Eigen::Vector3d(d * std::cos(yaw), d * std::sin(yaw), step.size.z() / 2);
+    step.rpy = Eigen::Vector3d(0, 0, yaw);
+    stairs.push_back(step);
+  }
+  h = object_labels(stairs);
+  EXPECT_GT(h[2], 200u) << "risers";
+  EXPECT_EQ(h[3], 0u) << "risers";
 }
 
 TEST(StepGenerator, CorruptionVoidsAreUnknownAndInteriorsUntouched) {
