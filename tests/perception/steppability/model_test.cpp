@@ -89,21 +89,24 @@ Scores score(const std::string& set) {
   return s;
 }
 
-// KNOWN GAP (issue 8 stays open): the issue asks 0.85 on the held-out synthetic split; the
-// shipped model reaches 0.696 on the whole split (300 frames) and 0.792 on these fixtures,
-// passable being the weak class (0.34 / 0.55 IoU, mostly taken for non-passable). Asserted at
-// the measured figure so that a regression shows; raise it with the next model.
+// Issue 8: mean IoU of the three classes at least 0.85 on the held-out synthetic test split (here
+// 100 of its 300 frames, every third; train.py reports the whole split in model/metrics.json).
 TEST(StepModel, HeldOutSyntheticTestSplitMeanIoU) {
   const Scores s = score("synthetic");
-  ASSERT_GE(s.frames, 20u);
-  EXPECT_GE(s.miou, 0.78);
+  ASSERT_GE(s.frames, 100u);
+  EXPECT_GE(s.miou, 0.85);
   EXPECT_GE(s.iou[0], 0.95) << "steppable";
+  EXPECT_GE(s.iou[1], 0.60) << "passable, the rare class";
+  EXPECT_GE(s.iou[2], 0.85) << "non-passable";
 }
 
+// Issue 8: at least 0.75 on frames of the benchmark worlds (a different distribution: 68 of the
+// 136 frames, 17 worlds x 8); the shipped model's figure less a margin guards against regression.
 TEST(StepModel, BenchmarkWorldFramesMeanIoU) {
   const Scores s = score("bench");
-  ASSERT_GE(s.frames, 20u);
+  ASSERT_GE(s.frames, 68u);
   EXPECT_GE(s.miou, 0.75);
+  EXPECT_GE(s.miou, 0.85) << "regression against the shipped model";
 }
 
 TEST(StepModel, InvalidDepthIsUnknownAndSizesAreChecked) {

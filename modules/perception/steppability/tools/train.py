@@ -2,9 +2,10 @@
 """Trains the steppability network (paper Sec. IV-B) on data written by quadpips_stepp_gen.
 
 A compact DeepLabV3+-style network for the CPU: a light encoder of depthwise-separable
-convolutions (output stride 8, the last stage dilated), atrous spatial pyramid pooling (rates 2, 4,
-6 plus a 1x1 branch and image pooling) and a decoder that fuses the stride-4 and stride-2
-features. Input: depth, elevation above the camera along gravity, validity (the channels
+convolutions (output stride 8, the last stage dilated), atrous spatial pyramid pooling (--rates,
+default 3, 6, 12, plus a 1x1 branch and image pooling; at stride 8 the widest rate spans most of a
+160 x 120 frame, which a shape's whole-object label needs) and a decoder that fuses the stride-4
+and stride-2 features. Input: depth, elevation above the camera along gravity, validity (the channels
 make_step_input() builds in C++, steppability.cpp); output: logits of steppable, passable,
 non-passable at the input resolution.
 
@@ -125,7 +126,7 @@ def conv_bn(cin, cout, k=1, stride=1):
 
 
 class StepNet(nn.Module):
-    def __init__(self, height, width, width_mult=1.0):
+    def __init__(self, height, width, width_mult=2.0, rates=(3, 6, 12)):
         super().__init__()
         c = [int(round(k * width_mult)) for k in (16, 32, 64, 96)]
         a = c[2]
@@ -135,8 +136,7 @@ class StepNet(nn.Module):
         self.enc2 = nn.Sequential(DSConv(c[1], c[2], 2), DSConv(c[2], c[2]))  # 1/8
         self.enc3 = nn.Sequential(DSConv(c[2], c[3], 1, 2), DSConv(c[3], c[3], 1, 2))  # 1/8, dilated
         # ASPP
-        self.aspp = nn.ModuleList([conv_bn(c[3], a), DSConv(c[3], a, 1, 2), DSConv(c[3], a, 1, 4),
-                                   DSConv(c[3], a, 1, 6)])
+        self.aspp = nn.ModuleList([conv_bn(c[3], a)] + [DSConv(c[3], a, 1, r) for r in rates])
         self.pool = nn.Sequential(nn.AdaptiveAvgPool2d(1), nn.Conv2d(c[3], a, 1), nn.ReLU(inplace=True))
         self.project = conv_bn(5 * a, a)
         # Decoder: stride 4, then stride 2.
@@ -244,10 +244,12 @@ def main():
     p.add_argument("--eval-every", type=int, default=100, help="iterations between validation points")
     p.add_argument("--eval-frames", type=int, default=120, help="validation frames per curve point")
     p.add_argument("--batch", type=int, default=16)
-    p.add_argument("--crop", type=int, nargs=2, default=[72, 96], metavar=("H", "W"),
-                   help="random training crops (multiples of 8); the network is fully convolutional")
+    p.add_argument("--crop", type=int, nargs=2, default=[120, 160], metavar=("H", "W"),
+                   help="random training crops (multiples of 8); whole frames by default: image pooling and "
+                        "the widest atrous rate see the whole frame, as at inference")
     p.add_argument("--lr", type=float, default=4e-3)
-    p.add_argument("--width-mult", type=float, default=1.0)
+    p.add_argument("--width-mult", type=float, default=2.0, help="channel multiplier (16, 32, 64, 96 at 1)")
+    p.add_argument("--rates", type=int, nargs=3, default=[3, 6, 12], help="ASPP atrous rates (stride-8 pixels)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (1: no OpenMP spinning on a busy CPU)")
     p.add_argument("--init", default="", help="start from these weights (a steppability.pt of an earlier run)")
     p.add_argument("--max-frames", type=int, default=0, help="use the first N frames only (smoke test)")
@@ -275,7 +277,7 @@ def main():
     print("class weights", weight.numpy().round(3).tolist())
 
     ch, cw = min(a.crop[0], H), min(a.crop[1], W)
-    model = StepNet(ch, cw, a.width_mult)
+    model = StepNet(ch, cw, a.width_mult, tuple(a.rates))
     if a.init:
         model.load_state_dict(torch.load(a.init))
         print("initialised from " + a.init)
@@ -284,7 +286,7 @@ def main():
     opt = torch.optim.AdamW(model.parameters(), lr=a.lr, weight_decay=1e-4)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=a.lr, total_steps=max(a.iters, 1), pct_start=0.15)
     gen = np.random.RandomState(a.seed + 1)
-    full = StepNet(H, W, a.width_mult)  # the same weights at the full input size (pooling size differs)
+    full = StepNet(H, W, a.width_mult, tuple(a.rates))  # the same weights at the full input size (pooling size differs)
     val_idx = split["val"][:a.eval_frames] if a.eval_frames > 0 else split["val"]
 
     hist = {"iteration": [], "train_loss": [], "val_loss": [], "val_miou": [], "val_iou": []}
@@ -321,6 +323,7 @@ def main():
                   (it, hist["train_loss"][-1], vl, miou, {k: round(v or 0, 3) for k, v in per.items()},
                    time.time() - t0), flush=True)
     train_s = time.time() - t0
+    full.load_state_dict(model.state_dict())  # the trained weights at the full input size (also with --iters 0)
     model = full
 
     plot(os.path.join(a.out, "loss.png"), "steppability: cross-entropy", {"train": hist["train_loss"], "val": hist["val_loss"]}, "loss",
@@ -332,6 +335,7 @@ def main():
          "iteration")
 
     metrics = {"seed": a.seed, "iterations": a.iters, "eval_every": a.eval_every, "train_seconds": round(train_s, 1),
+               "width_mult": a.width_mult, "rates": list(a.rates), "crop": [ch, cw], "batch": a.batch, "lr": a.lr,
                "parameters": n_params, "input": [W, H], "history": hist}
     for k in ("train", "val", "test"):
         _, per, miou = evaluate(model, x[split[k]], y[split[k]])
