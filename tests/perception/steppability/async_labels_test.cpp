@@ -32,26 +32,8 @@ StepLabellerSettings labeller_settings() {
   return s;
 }
 
-// Distance of p to a capsule's axis segment.
-double capsule_distance(const sim::WorldGeom& g, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d axis = math::quat_from_rpy(g.rpy.x(), g.rpy.y(), g.rpy.z()) * Eigen::Vector3d::UnitZ();
-  const double half = g.length / 2 - g.radius;
-  const double s = std::clamp((p - g.pos).dot(axis), -half, half);
-  return (p - (g.pos + s * axis)).norm();
-}
-
-struct Tally {
-  std::array<std::size_t, 4> label{};
-  void add(std::uint8_t l) { ++label[std::min<std::size_t>(l, 3)]; }
-  std::size_t total() const { return label[0] + label[1] + label[2] + label[3]; }
-  double share(msg::Steppability s) const {
-    return total() ? static_cast<double>(label[static_cast<std::size_t>(s)]) / static_cast<double>(total()) : 0.0;
-  }
-  double known_share(msg::Steppability s) const {
-    const std::size_t k = total() - label[0];
-    return k ? static_cast<double>(label[static_cast<std::size_t>(s)]) / static_cast<double>(k) : 0.0;
-  }
-};
+using testing::capsule_distance;
+using testing::Tally;
 
 struct Walk {
   Tally barrier, beam;                // at each application (5 Hz)
