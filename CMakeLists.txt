@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(quadpips VERSION 0.1.0 LANGUAGES C CXX)
 
 # QuadPiPS onboard stack: one CMake project, one binary (app/quadpips), one static library per
-# module. See README.md for the two set-up commands and ../shared/ARCHITECTURE.md for the design.
+# module. See README.md for the two set-up commands and docs/architecture.md for the design.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

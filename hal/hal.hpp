@@ -1,5 +1,5 @@
 #pragma once
-// The one hardware abstraction (ARCHITECTURE.md section 1). Robot drivers (Go2 over Fast DDS,
+// The one hardware abstraction (docs/architecture.md section 1). Robot drivers (Go2 over Fast DDS,
 // actuators over SocketCAN), the deterministic MuJoCo simulation and log replay are siblings
 // behind this interface; control code cannot tell them apart (ArduPilot's SITL, PX4's simulated
 // sensors). The backend is chosen by the stack configuration (`hal:` key).

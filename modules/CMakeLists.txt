@@ -1,4 +1,4 @@
-# One room per concern (ARCHITECTURE.md section 1). Rooms that have not landed are skipped.
+# One room per concern (docs/architecture.md section 1). Rooms that have not landed are skipped.
 quadpips_add_room(common)
 quadpips_add_room(perception)
 quadpips_add_room(planning)

@@ -1,5 +1,5 @@
 #pragma once
-// The fixed-priority cyclic executive (ARCHITECTURE.md section 3).
+// The fixed-priority cyclic executive (docs/architecture.md section 3).
 //
 // Tasks come from one table (task_table.cpp); the executive binds a Task object to each row by
 // name, releases it every `period_ticks` base ticks with logical-execution-time contexts, and

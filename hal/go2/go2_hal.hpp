@@ -1,6 +1,6 @@
 #pragma once
 // The HAL's `go2` backend: a Unitree Go2 over its low-level DDS topics, with Fast DDS
-// (ARCHITECTURE.md section 6, "Robot links"; layout and CRC in go2_protocol.hpp). The robot runs
+// (docs/architecture.md section 6, "Robot links"; layout and CRC in go2_protocol.hpp). The robot runs
 // CycloneDDS; both speak RTPS, tested against a Cyclone peer in tests/hal/go2.
 //
 //   rt/lowstate (LowState_, ~500 Hz from the robot) -> DataReader listener, in a Fast DDS receive

@@ -1,5 +1,5 @@
 #pragma once
-// Latest-value channel with logical-execution-time labels (ARCHITECTURE.md section 3).
+// Latest-value channel with logical-execution-time labels (docs/architecture.md section 3).
 //
 // A writer task released at t publishes its output labelled t + period, whatever its compute time;
 // a reader released at t sees the newest value whose label is <= t. Values labelled in the future

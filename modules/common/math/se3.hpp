@@ -1,6 +1,6 @@
 #pragma once
 // Small rigid-body math on Eigen (fixed-size, allocation-free). Frames: REP-103 world and base
-// (x forward, y left, z up); camera optical frame x right, y down, z forward (ARCHITECTURE.md s.4).
+// (x forward, y left, z up); camera optical frame x right, y down, z forward (docs/architecture.md s.4).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -1,5 +1,5 @@
 #pragma once
-// Every message that crosses a task boundary, in one place (ARCHITECTURE.md section 2).
+// Every message that crosses a task boundary, in one place (docs/architecture.md section 2).
 // Plain fixed-capacity, trivially copyable structs; each carries t_sample, the time of the
 // measurement it is based on (PX4's timestamp_sample), so latency is always traceable.
 // Large images travel as FrameRef into a FramePool (common/frame_pool.hpp), never by value.
@@ -127,7 +127,7 @@ struct BaseState {
 
 // ---------------------------------------------------------------- perception
 
-// Steppability labels (ARCHITECTURE.md section 5).
+// Steppability labels (docs/architecture.md section 5).
 enum class Steppability : std::uint8_t { kUnknown = 0, kSteppable = 1, kPassable = 2, kNonPassable = 3 };
 
 inline constexpr int kLabelMaxWidth = 640;

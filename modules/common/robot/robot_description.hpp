@@ -1,7 +1,7 @@
 #pragma once
 // Robot description: the robot YAML (config/robots/<robot>.yaml, keys in config/robots/README.md)
 // plus the URDF it names, parsed with urdfdom and checked once at start-up. Joint order is LF, RF,
-// LH, RH with hip abduction (HAA), hip flexion (HFE), knee (KFE) per leg (ARCHITECTURE.md sec 4).
+// LH, RH with hip abduction (HAA), hip flexion (HFE), knee (KFE) per leg (docs/architecture.md sec 4).
 // Only the kinematics needed to place the feet live here; the rigid-body model (Jacobians, mass
 // matrix, ...) lives in modules/control/model.
 #include <Eigen/Geometry>
@@ -30,7 +30,7 @@ struct CameraMount {
   double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // pinhole intrinsics [px]
   double rate_hz = 0.0, min_range = 0.0, max_range = 0.0;
 
-  // Pose of the camera optical frame (x right, y down, z forward; ARCHITECTURE.md sec 4) in the
+  // Pose of the camera optical frame (x right, y down, z forward; docs/architecture.md sec 4) in the
   // base frame (x forward, y left, z up): p_base = base_T_camera() * p_camera.
   Eigen::Isometry3d base_T_camera() const;
 };

@@ -1,6 +1,6 @@
 #pragma once
 // Dense QP solver for the small problems of the whole-body controller (paper Sec. VII-C: the
-// WBC is a hierarchical QP, ARCHITECTURE.md section 6).
+// WBC is a hierarchical QP, docs/architecture.md section 6).
 //
 //     minimise    1/2 x' H x + g' x
 //     subject to  A_eq x  = b_eq

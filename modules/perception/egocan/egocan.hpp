@@ -3,11 +3,11 @@
 // a lower cap I_low (the egocan floor image) and an upper cap I_up around the robot, each pixel
 // holding one point with its depth, normal (3) and steppability label: the 5-channel image.
 //
-// Frame E (ARCHITECTURE.md s.4): origin at the camera centre, y along gravity (down), z the
+// Frame E (docs/architecture.md s.4): origin at the camera centre, y along gravity (down), z the
 // camera's forward direction projected on the horizontal, x right. It follows the camera's
 // position and heading; T_move = E_new_T_E_old is its motion between two updates.
 //
-// Projections (with the errata of ARCHITECTURE.md s.5), for a point p = (x, y, z) in E:
+// Projections (with the errata of docs/architecture.md s.5), for a point p = (x, y, z) in E:
 //   cylinder:  rho = sqrt(x^2 + z^2), theta = atan2(z, x),
 //              u = f_cyl theta + w_cyl / 2          f_cyl = w_cyl / (2 pi)  (the paper's
 //              v = f_v y / rho + h_cyl / 2          cot(2 pi / w_cyl), made exact)
@@ -43,7 +43,7 @@
 // Floor pixels carry "observed": the camera's frustum has covered the pixel's ray (at the
 // pixel's depth, or at the reference floor depth when empty) since the pixel entered the cap, or
 // the pixel holds a point. A never-observed pixel may be filled with default ground downstream;
-// an observed empty one may not (ARCHITECTURE.md s.5).
+// an observed empty one may not (docs/architecture.md s.5).
 //
 // Everything is preallocated in the constructor; insert, propagate and publish are single-
 // threaded, bounded and allocation-free.

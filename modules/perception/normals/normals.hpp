@@ -8,7 +8,7 @@
 // hardware (Sec. IV-B "Domain Alignment").
 //
 // NormalEstimator: Nakagawa et al.'s depth-image-gradient normals (paper eqs. for p_u, p_v, n, with
-// ARCHITECTURE.md s.5's correction dy/du = (v - v0)/f dz/du). Expanding n = p_v x p_u gives, up to
+// docs/architecture.md s.5's correction dy/du = (v - v0)/f dz/du). Expanding n = p_v x p_u gives, up to
 // the positive factor z / (fx fy),
 //     n ~ ( fx z_u,  fy z_v,  -z - (u - cx) z_u - (v - cy) z_v ),
 // which always points toward the camera (n . p = -z^2 < 0). radius 0 takes the paper's forward

@@ -16,7 +16,7 @@
 // non-passable; invalid depth gets kUnknown.
 //
 // Not real-time code: OpenCV DNN allocates inside forward(). It belongs to its own low-priority
-// task (ARCHITECTURE.md), never to the egocan's.
+// task (docs/architecture.md), never to the egocan's.
 #include <array>
 #include <cstdint>
 #include <memory>

@@ -90,7 +90,7 @@ Scene sparse_stepping_stones();
 
 inline constexpr double kBaseHeight = 0.287;  // Go2 standing (config/robots/go2.yaml)
 math::Pose go2_camera(const math::Pose& world_T_base);  // mount (0.28, 0, 0.05), pitch 0.785 down
-// E: at the camera, y down (gravity), z the optical axis's heading, x right (ARCHITECTURE.md s.4).
+// E: at the camera, y down (gravity), z the optical axis's heading, x right (docs/architecture.md s.4).
 math::Pose egocan_frame(const math::Pose& world_T_camera);
 // The base over (x, y): height = highest top within 0.2 m plus kBaseHeight.
 math::Pose base_at(const Scene& scene, double x, double y, double yaw);
