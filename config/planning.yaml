@@ -14,11 +14,18 @@ foothold_search:
   gait: standing_trot           # standing_trot | trot | static_walk: the swing-set cycle
   acyclic: false                # true: any diagonal pair or single foot may swing next
   goal_tolerance: 0.25          # m, nominal torso within this of q_LG ends the search (local)
+  final_goal_tolerance: 0.12    # m, the same where q_LG is the global goal (ours: 0.25 is the trial's
+                                # goal radius on the measured torso, a few cm off the nominal one:
+                                # robots stopped 0.26-0.3 m short of the goal)
   step_cost: 0.01               # m added per transition (ours: prefers fewer steps among ties)
+  stance_cost: 0.05             # m per m of the feet sideways off the ideal stance (ours; 0 = the paper)
+  yaw_cost: 0.05                # m per rad of heading change between stances (ours; 0 = the paper)
+  sync_cost: 0.5                # m per m of difference between two swing feet's steps (ours; 0 = the paper)
+  min_clearance: 0.03           # m, a touchdown lies this far inside its region (ours: the swing TO's and MPC's margin)
   heuristic_weight: 1.2         # 1 = the paper's A* (optimal); > 1 = weighted A*, cost <= w x optimal
                                 # (ours: a tiled floor has so many equal-cost stances that w = 1
                                 # needs ~10^4 expansions per metre; 1.2 needs ~10^2)
-  max_expansions: 4000          # A* expansions per plan
+  max_expansions: 3000          # A* expansions per plan (ours: 4000 took 35-80 ms a plan on ANYmal C worlds)
   max_nodes: 50000              # contact mode families stored per plan (preallocated)
   max_time_ms: 12.0             # wall-clock budget per plan; 0 = none (deterministic replay)
 
@@ -38,12 +45,22 @@ robots:
         max_width_error: 0.5    # |w - w_ideal| / w_ideal must stay below this
         max_length_error: 0.5   # |l - l_ideal| / l_ideal must stay below this
       reachability:             # eq. superquadrics, LF leg; the other legs mirror x and y
-        semi_axes: [0.200, 0.150, 0.150]  # m, a b c
+        # a, b the authors'; c ours (their 0.150 with z0 -0.275 reached 0.20 m up and 0.10 m down
+        # from the nominal stance: the pegboard's 0.2 m step down was out of reach).
+        semi_axes: [0.200, 0.150, 0.220]  # m, a b c
         exponents: [5.0, 5.0, 5.0]        # d e f
-        centre: [0.225, 0.200, -0.275]    # m, (x0, y0, z0) from the nominal torso
+        # x0, y0 the authors'; z0 ours: -nominal_torso_height, centred on the stance's own ground
+        # (the IK check of the swing TO's kinematics decides what a leg really reaches).
+        centre: [0.225, 0.200, -0.325]    # m, (x0, y0, z0) from the nominal torso
+    swing_to:                   # one stance transition of the swing TO (Sec. V-D: t_f = 0.5 s)
+      horizon: 0.5              # s
+      liftoff: 0.1              # s into it the swing feet lift off
+      touchdown: 0.4            # s: they touch down
+      apex: 0.08                # m above the higher end (legged_control's)
   anymal_c:
-    # The paper gives no ANYmal C planner numbers beyond the superquadrics; ours follow ROBOTS.md.
-    nominal_torso_height: 0.55  # m (ROBOTS.md: base z 0.5-0.56 m in stance)
+    # The paper gives no ANYmal C planner numbers beyond the superquadrics; ours follow ROBOTS.md
+    # and the robot YAML's nominal stance (tests/planning/planning_config_test.cpp checks them).
+    nominal_torso_height: 0.578 # m, the robot YAML's nominal base height (feet on the ground)
     hip: [0.2999, 0.104]        # m, LF HAA in the base (ROBOTS.md)
     torso_search:
       node_spacing: 0.30        # m (ours: scaled with the robot)
@@ -52,16 +69,30 @@ robots:
     foothold_search:
       max_swing_distance: 0.35  # m (ours: scaled from the Go2's 0.25 with leg length)
       stance:
-        # At stand-up (HAA 0, HFE +-0.45, KFE -+0.8) the URDF puts the feet at x +-0.434,
-        # y +-0.301 from the base: width 0.60, length 0.87.
+        # The nominal stance of robots/anymal_c.yaml (HAA 0, HFE +-0.52, KFE -+0.8): feet at
+        # x +-0.396, y +-0.301 from the base, so width 0.60 and length 0.79 (the paper: the ideal
+        # stance is the one taken at stand-up).
         ideal_width: 0.60
-        ideal_length: 0.87
+        ideal_length: 0.79
         # Ours: tighter than the Go2's 0.5, so that a 0.85 m wide stance (parallel beams, facing
         # along them: |0.85 - 0.60| / 0.60 = 0.42) is rejected and the robot turns sideways (length
-        # 0.85 vs 0.87), as in the paper's demonstration.
+        # 0.85 vs 0.79), as in the paper's demonstration.
         max_width_error: 0.3
         max_length_error: 0.3
       reachability:
-        semi_axes: [0.35, 0.35, 0.20]
-        exponents: [2.0, 2.0, 5.0]
-        centre: [0.375, 0.375, -0.40]
+        # a, b the paper's; c ours: 0.38 reaches the pegboard's 0.30-0.36 m blocks from the ground
+        # and back down (the paper's 0.20 stopped the robot at the first block); the IK check of
+        # the swing TO's kinematics decides what a leg really reaches.
+        semi_axes: [0.35, 0.35, 0.38]
+        exponents: [2.0, 2.0, 5.0]      # the paper's
+        # x0, y0 the paper's; z0 ours: -nominal_torso_height, so the volume is centred on the
+        # ground under a nominal stance (the paper's -0.40 with c = 0.20 reached 0.02 m below a
+        # 0.578 m torso's own ground at most: no step down was ever reachable).
+        centre: [0.375, 0.375, -0.578]
+    swing_to:
+      # Ours: a 0.4 s swing in a 0.6 s transition (the paper's 0.5 s has a 0.3 s swing): lifting a
+      # foot 0.13 m onto a stair in 0.3 s drove the 7.5 rad/s knees past 9 rad/s.
+      horizon: 0.6
+      liftoff: 0.1
+      touchdown: 0.5
+      apex: 0.08

@@ -51,7 +51,7 @@ struct Builder {
   const World& world;
   const TerrainScene& scene;
   const TerrainRegionOptions& opt;
-  msg::PlanarRegions& out;
+  std::vector<msg::PlanarRegion>& out;
   TerrainRegionReport rep{};
   std::array<double, 4> corridor{};  // x0, x1, y0, y1
 
@@ -73,13 +73,9 @@ struct Builder {
       ++rep.covered;
       return;
     }
-    if (out.count >= msg::kMaxRegions) {
-      ++rep.overflow;
-      return;
-    }
-    make_region(v, normal, out.regions[out.count]);
-    out.regions[out.count].id = 1 + out.count;
-    ++out.count;
+    out.emplace_back();
+    make_region(v, normal, out.back());
+    out.back().id = static_cast<std::uint32_t>(out.size());
   }
   // A rectangle c + s u + t v (|s| <= hu, |t| <= hv), u x v along the outward normal, in tiles.
   void tile_rect(const Eigen::Vector3d& c, const Eigen::Vector3d& u, double hu, const Eigen::Vector3d& v, double hv) {
@@ -100,7 +96,41 @@ struct Builder {
 
 TerrainRegionReport terrain_regions(const World& world, const TerrainScene& scene, const TerrainRegionOptions& opt,
                                     msg::PlanarRegions& out) {
-  out.count = 0;
+  std::vector<msg::PlanarRegion> all;
+  TerrainRegionReport rep = terrain_regions(world, scene, opt, all);
+  out.count = static_cast<std::uint32_t>(std::min(all.size(), msg::kMaxRegions));
+  std::copy(all.begin(), all.begin() + out.count, out.regions.begin());
+  rep.overflow = all.size() - out.count;
+  rep.regions = out.count;
+  return rep;
+}
+
+LocalTerrainRegions::LocalTerrainRegions(std::vector<msg::PlanarRegion> all, double radius)
+    : all_(std::move(all)), radius_(radius) {
+  near_.reserve(all_.size());
+}
+
+std::size_t LocalTerrainRegions::select(double x, double y, msg::PlanarRegions& out) {
+  near_.clear();
+  const double r2 = radius_ * radius_;
+  for (std::uint32_t i = 0; i < all_.size(); ++i) {
+    const auto& t = all_[i].world_T_region.translation;
+    const double d2 = (t[0] - x) * (t[0] - x) + (t[1] - y) * (t[1] - y);
+    if (d2 <= r2) near_.emplace_back(d2, i);
+  }
+  const std::size_t n = std::min(near_.size(), msg::kMaxRegions);
+  std::partial_sort(near_.begin(), near_.begin() + static_cast<std::ptrdiff_t>(n), near_.end());
+  // Published in index order (stable ids, deterministic), the nearest n of them.
+  std::sort(near_.begin(), near_.begin() + static_cast<std::ptrdiff_t>(n),
+            [](const auto& a, const auto& b) { return a.second < b.second; });
+  for (std::size_t k = 0; k < n; ++k) out.regions[k] = all_[near_[k].second];
+  out.count = static_cast<std::uint32_t>(n);
+  return near_.size() - n;
+}
+
+TerrainRegionReport terrain_regions(const World& world, const TerrainScene& scene, const TerrainRegionOptions& opt,
+                                    std::vector<msg::PlanarRegion>& out) {
+  out.clear();
   Builder b{world, scene, opt, out};
   const double m = opt.corridor_margin;
   b.corridor = {std::min(world.start.x, world.goal.x) - m, std::max(world.start.x, world.goal.x) + m,
@@ -160,7 +190,7 @@ TerrainRegionReport terrain_regions(const World& world, const TerrainScene& scen
       default: break;  // spheres, capsules, poles: not planar
     }
   }
-  b.rep.regions = out.count;
+  b.rep.regions = out.size();
   return b.rep;
 }
 

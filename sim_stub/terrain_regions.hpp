@@ -10,6 +10,9 @@
 // centre and corners, so faces covered by another primitive (a ramp on its base) give nothing.
 // Start-up only (allocates); regions are in the world frame, ids 1 + index, label steppable.
 #include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "common/msg/messages.hpp"
 #include "sim_stub/terrain.hpp"
@@ -34,5 +37,26 @@ struct TerrainRegionReport {
 
 TerrainRegionReport terrain_regions(const World& world, const TerrainScene& scene, const TerrainRegionOptions& opt,
                                     msg::PlanarRegions& out);
+// Every region, however many (ids 1 + index): for a consumer that publishes the ones near the
+// robot (LocalTerrainRegions) instead of the first msg::kMaxRegions.
+TerrainRegionReport terrain_regions(const World& world, const TerrainScene& scene, const TerrainRegionOptions& opt,
+                                    std::vector<msg::PlanarRegion>& out);
+
+// The world's regions as a robot-centred local map, as perception gives them: the regions
+// within `radius` (xy) of a point, nearest first, at most msg::kMaxRegions. Sized at
+// construction; select() allocates nothing.
+class LocalTerrainRegions {
+ public:
+  LocalTerrainRegions(std::vector<msg::PlanarRegion> all, double radius);
+  // Fills out (t_sample untouched) with the regions near (x, y); returns how many were left out
+  // because of the message's capacity.
+  std::size_t select(double x, double y, msg::PlanarRegions& out);
+  std::size_t size() const { return all_.size(); }
+
+ private:
+  std::vector<msg::PlanarRegion> all_;
+  double radius_;
+  std::vector<std::pair<double, std::uint32_t>> near_;  // squared distance, index
+};
 
 }  // namespace quadpips::sim

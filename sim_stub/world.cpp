@@ -99,7 +99,7 @@ WorldGeom parse_geom(const Node& g, std::size_t index) {
 }  // namespace
 
 World parse_world(const Node& root) {
-  root.expect_only({"name", "start", "goal", "time_limit", "ground", "trial", "geoms"});
+  root.expect_only({"name", "start", "goal", "time_limit", "ground", "trial", "geoms", "features"});
   World w;
   w.file = root.file();
   w.name = root.get_string("name");
@@ -129,6 +129,13 @@ World parse_world(const Node& root) {
     if (auto l = ground->find("label")) w.ground.label = parse_label(*l);
   }
 
+  if (auto features = root.find("features")) {
+    for (std::size_t i = 0; i < features->size(); ++i) {
+      const config::Node f = (*features)[i];
+      f.expect_only({"name", "progress"});
+      w.features.push_back({f.get_string("name"), f.get_double("progress", 0.0, 1.0)});
+    }
+  }
   if (auto trial = root.find("trial")) {
     trial->expect_only({"start_xy", "start_yaw"});
     w.trial.start_xy = trial->get_double_or("start_xy", 0.0, 0.0, 10.0);

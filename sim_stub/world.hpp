@@ -59,6 +59,13 @@ struct World {
     double start_xy = 0.0, start_yaw = 0.0;  // uniform +- jitter per trial, drawn from the seed
   } trial;
   std::vector<WorldGeom> geoms;
+  // Where the world's features begin, as a fraction of the start-goal distance (the benchmark
+  // report marks them on the progress plots, as the paper's figure).
+  struct Feature {
+    std::string name;
+    double progress = 0.0;  // [0, 1]
+  };
+  std::vector<Feature> features;
 };
 
 // Reads and validates a world file. Any problem throws quadpips::config::ConfigError with the

@@ -11,6 +11,7 @@
 
 #include "sim_stub/simulator.hpp"
 #include "sim_stub/terrain_regions.hpp"
+#include "common/testing/alloc_counter.hpp"
 #include "tests/sim/sim_test_util.hpp"
 
 namespace quadpips::sim {
@@ -110,6 +111,45 @@ TEST(TerrainRegions, TilesAreNoLargerThanAsked) {
   const World& w = b.sim->world();
   const double m = opt.corridor_margin;
   EXPECT_NEAR(area, (std::abs(w.goal.x - w.start.x) + 2 * m) * (std::abs(w.goal.y - w.start.y) + 2 * m), 1e-9);
+}
+
+// A world of any size as a local map: ANYmal C's worlds give more than the message's 384 regions
+// (the first 384 left the far end of the world without any); the ones near the robot, nearest
+// first, fit.
+TEST(TerrainRegions, LocalMapOfAWorldLargerThanTheMessage) {
+  SimOptions so;
+  so.noise = false;
+  Simulator sim(testing::robot("anymal_c"), load_world(testing::world_yaml("anymal_c", "sparse_stepping_stones")), so);
+  std::vector<msg::PlanarRegion> all;
+  terrain_regions(sim.world(), sim.terrain(), TerrainRegionOptions{}, all);
+  ASSERT_GT(all.size(), msg::kMaxRegions);
+  auto capped = std::make_unique<msg::PlanarRegions>();
+  EXPECT_GT(terrain_regions(sim.world(), sim.terrain(), TerrainRegionOptions{}, *capped).overflow, 0u);
+  LocalTerrainRegions local(all, 1.5);
+  auto out = std::make_unique<msg::PlanarRegions>();
+  for (const double x : {0.0, 2.5, 5.0}) {
+    const std::size_t left = local.select(x, 0.0, *out);
+    ASSERT_GT(out->count, 0u) << x;
+    double farthest = 0.0;
+    std::uint32_t prev_id = 0;
+    for (std::uint32_t k = 0; k < out->count; ++k) {
+      const auto& t = out->regions[k].world_T_region.translation;
+      farthest = std::max(farthest, std::hypot(t[0] - x, t[1]));
+      EXPECT_GT(out->regions[k].id, prev_id) << "published in id order";
+      prev_id = out->regions[k].id;
+    }
+    EXPECT_LE(farthest, 1.5);
+    // Every region left out is at least as far as every one published.
+    std::size_t beyond = 0;
+    for (const auto& r : all) {
+      const double d = std::hypot(r.world_T_region.translation[0] - x, r.world_T_region.translation[1]);
+      if (d <= 1.5) ++beyond;
+    }
+    EXPECT_EQ(beyond, out->count + left) << x;
+  }
+  quadpips::testing::AllocationCounter none;
+  local.select(2.5, 0.0, *out);
+  EXPECT_EQ(none.count(), 0u) << "select() allocates nothing";
 }
 
 }  // namespace

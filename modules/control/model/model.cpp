@@ -104,7 +104,7 @@ const char* joint_type_name(int type) {
 
 }  // namespace
 
-RigidBodyModel::RigidBodyModel(const ModelSpec& spec) : gravity_(spec.gravity) {
+RigidBodyModel::RigidBodyModel(const ModelSpec& spec) : gravity_(spec.gravity), armature_(spec.armature) {
   std::string xml;
   std::string source;
   if (spec.urdf.find("<robot") != std::string::npos) {
@@ -324,7 +324,7 @@ void RigidBodyModel::compute_mass_matrix(ModelData& d) const {
     const int col = 5 + b;
     const Vector6 S = motion_subspace(b);
     Vector6 F = d.composite_inertia[static_cast<std::size_t>(b)] * S;
-    M(col, col) = S.dot(F);
+    M(col, col) = S.dot(F) + armature_;
     int k = b;
     while (parent_[static_cast<std::size_t>(k)] != 0) {
       const auto ki = static_cast<std::size_t>(k);

@@ -1,5 +1,5 @@
 #pragma once
-// Rigid-body model of the floating-base quadruped (ARCHITECTURE.md section 6), built from the
+// Rigid-body model of the floating-base quadruped (docs/architecture.md section 6), built from the
 // URDF with urdfdom: forward kinematics of the feet and the camera, foot Jacobians and
 // J-dot v, the joint-space mass matrix (composite rigid body algorithm), bias forces (recursive
 // Newton-Euler), centre of mass, and the centroidal momentum matrix A(q) with A-dot v (Orin,
@@ -56,6 +56,10 @@ struct ModelSpec {
   std::string camera_link;                     // empty: no camera frame
   Eigen::Isometry3d camera_in_link = Eigen::Isometry3d::Identity();  // camera pose in that link
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};
+  // Reflected rotor inertia of each joint's drive (kg m^2), added to the joint rows of the mass
+  // matrix: a drive's rotor seen through its gearbox can outweigh the link it moves (ANYmal C's
+  // shank 0.03 kg m^2 against the drive's 0.05).
+  double armature = 0.0;
 };
 
 struct Pose {
@@ -171,6 +175,7 @@ class RigidBodyModel {
   std::vector<LinkFrame> links_;  // every URDF link, for link_index()
   JointLimits limits_;
   Eigen::Vector3d gravity_{0.0, 0.0, -9.81};
+  double armature_ = 0.0;
 };
 
 }  // namespace quadpips::control::model

@@ -11,6 +11,7 @@ ModelSpec model_spec(const robot::RobotDescription& robot) {
   static_assert(std::tuple_size_v<decltype(spec.feet)> == std::tuple_size_v<decltype(robot.foot_links)>);
   for (std::size_t j = 0; j < spec.joints.size(); ++j) spec.joints[j] = robot.joint_names[j];
   for (std::size_t i = 0; i < spec.feet.size(); ++i) spec.feet[i] = robot.foot_links[i];
+  spec.armature = robot.armature;  // the drives' reflected inertia (the simulation adds the same)
   return spec;
 }
 

@@ -102,10 +102,13 @@ msg::SafetyStatus SafetyMonitor::step(const MonitorInput& in) noexcept {
         raise(MonitorCause::kNotANumber, 0.0, ji);
         continue;
       }
-      if (std::fabs(s.dq[j]) > cfg_.max_joint_velocity) raise(MonitorCause::kJointVelocity, s.dq[j], ji);
-      if (cfg_.max_joint_torque[j] > 0 && std::fabs(s.tau[j]) > cfg_.max_joint_torque[j]) {
-        raise(MonitorCause::kJointTorque, s.tau[j], ji);
-      }
+      // A rate or torque beyond its limit counts once it has lasted limit_samples snapshots: a
+      // swing's momentary overshoot is no fault, a runaway is (the hold mid-swing it caused threw
+      // the robot off its stance).
+      over_velocity_[j] = std::fabs(s.dq[j]) > cfg_.max_joint_velocity ? over_velocity_[j] + 1 : 0;
+      over_torque_[j] = cfg_.max_joint_torque[j] > 0 && std::fabs(s.tau[j]) > cfg_.max_joint_torque[j] ? over_torque_[j] + 1 : 0;
+      if (over_velocity_[j] >= cfg_.limit_samples) raise(MonitorCause::kJointVelocity, s.dq[j], ji);
+      if (over_torque_[j] >= cfg_.limit_samples) raise(MonitorCause::kJointTorque, s.tau[j], ji);
     }
     const auto& imu = s.imu;
     const bool imu_finite = std::isfinite(imu.orientation[0]) && std::isfinite(imu.orientation[1]) &&

@@ -20,6 +20,7 @@ struct MonitorConfig {
   double max_pitch = 0.6;             // rad
   double max_joint_velocity = 25.0;   // rad/s
   msg::Joints max_joint_torque{};     // Nm (per joint, from the robot's effort limits)
+  std::uint32_t limit_samples = 1;    // consecutive snapshots beyond a rate or torque limit that count
   TimeNs stale_after = 20 * kNsPerMs; // no new snapshot for this long
   std::uint32_t frozen_imu_samples = 50;  // identical IMU samples in a row
   std::uint32_t overrun_streak = 10;  // consecutive control-group overruns
@@ -88,6 +89,7 @@ class SafetyMonitor {
   bool have_imu_ = false;
   msg::Joints hold_q_{};  // joint targets of the hold
   std::array<bool, msg::kJoints> joint_bad_{};  // joints whose readings are unusable
+  std::array<std::uint32_t, msg::kJoints> over_velocity_{}, over_torque_{};  // consecutive snapshots beyond
   std::array<bool, kCauses> was_active_{};
   std::array<std::uint64_t, kCauses> counts_{};
   std::uint64_t triggers_ = 0;

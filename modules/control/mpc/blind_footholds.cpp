@@ -104,6 +104,9 @@ RegionSnap snap_to_regions(const msg::PlanarRegions& regions, const Eigen::Vecto
       best.normal = nz;
     }
   }
+  // A local adjustment (the paper's "nearby planar regions"): a region farther than
+  // max_snap_distance is no foothold for this foot, which keeps its heuristic touchdown.
+  if (best.region >= 0 && best.cost > cfg.max_snap_distance) best = RegionSnap{};
   if (best.region < 0) {
     best.point = p;
     best.cost = 0.0;

@@ -17,6 +17,10 @@ struct BlindFootholdConfig {
   double max_feedback = 0.12;      // m, per axis
   double region_margin = 0.04;     // m inside a region's boundary
   double height_weight = 1.0;      // picking a region: metres of distance per metre of height change
+  // m of that cost at most: a foot whose nearest region is farther keeps its heuristic touchdown
+  // (with no region near, e.g. an elevation map that has not seen the ground under the robot yet,
+  // the nearest region was wherever the camera had looked, and the foot swung there).
+  double max_snap_distance = 0.25;
 };
 
 // Touchdown xy (world) of a foot whose nominal position in the base frame is `nominal_xy`, for
@@ -35,7 +39,8 @@ struct RegionSnap {
 };
 
 // The steppable region nearest to p (world; p.z is the height expected there, e.g. the ground
-// the foot lifted off from), and p moved into it. region = -1 when none is steppable.
+// the foot lifted off from), and p moved into it. region = -1 when none is steppable within
+// max_snap_distance (then point = p).
 RegionSnap snap_to_regions(const msg::PlanarRegions& regions, const Eigen::Vector3d& p,
                            const BlindFootholdConfig& cfg) noexcept;
 

@@ -8,7 +8,7 @@ namespace quadpips::control {
 
 namespace {
 constexpr int kMaxX = model::kNv + 3 * static_cast<int>(msg::kLegs);  // 30
-constexpr int kMaxRows = 32;
+constexpr int kMaxRows = 48;  // inequalities: 12 torques + 5 x 4 feet + 12 rates
 using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxRows, kMaxX>;
 using SqMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxX, kMaxX>;
 using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxRows, 1>;
@@ -91,7 +91,8 @@ const WbcOutput& WholeBodyController::step(const model::ConfigVector& q, const m
   w.b1.setZero(m1);
   w.A1.block(0, 0, 6, nv) = d.mass_matrix.topRows<6>();
   w.b1.head(6) = -d.bias.head<6>();
-  const int mi = model::kNumJoints + 5 * w.ns;
+  // Inequality rows: joint torques (12), then 5 per stance foot, then joint rates (12).
+  const int mi = model::kNumJoints + 5 * w.ns + model::kNumJoints;
   w.C.setZero(mi, n);
   w.l.setZero(mi);
   w.u.setZero(mi);
@@ -128,6 +129,15 @@ const WbcOutput& WholeBodyController::step(const model::ConfigVector& q, const m
     const double h = d.bias(6 + j);
     w.l(j) = -cfg_.torque_limit[static_cast<std::size_t>(j)] - h;
     w.u(j) = cfg_.torque_limit[static_cast<std::size_t>(j)] - h;
+  }
+  // Joint rate limits: the rate a horizon ahead stays inside them, |dq + ddq h| <= dq_max (the
+  // drives' hard limit; the swing tracking gives way instead).
+  const int rv = model::kNumJoints + 5 * w.ns;
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const double lim = cfg_.joint_velocity_limit[static_cast<std::size_t>(j)];
+    w.C(rv + j, 6 + j) = 1.0;
+    w.l(rv + j) = lim > 0.0 ? (-lim - v(6 + j)) / cfg_.velocity_limit_horizon : -kInf;
+    w.u(rv + j) = lim > 0.0 ? (lim - v(6 + j)) / cfg_.velocity_limit_horizon : kInf;
   }
 
   // ---- priority 2: base and swing-foot motion
@@ -175,10 +185,10 @@ const WbcOutput& WholeBodyController::step(const model::ConfigVector& q, const m
   bool relaxed = false;
   bool ok = false;
   for (int attempt = 0; attempt < 2 && !ok; ++attempt) {
-    if (attempt == 1) {  // infeasible with the torque limits: drop them, say so
+    if (attempt == 1) {  // infeasible with the torque and rate limits: drop them, say so
       for (int j = 0; j < model::kNumJoints; ++j) {
-        w.l(j) = -kInf;
-        w.u(j) = kInf;
+        w.l(j) = w.l(rv + j) = -kInf;
+        w.u(j) = w.u(rv + j) = kInf;
       }
       relaxed = true;
     }

@@ -6,7 +6,7 @@
 // Priorities (each level optimal in the null space of the equalities above it, never violating
 // the inequalities above it):
 //   1. floating-base equations of motion (unactuated rows), no stance-foot motion,
-//      torque limits, friction pyramids (0 <= f_n <= f_max, |f_t| <= mu f_n);
+//      torque limits, joint rate limits, friction pyramids (0 <= f_n <= f_max, |f_t| <= mu f_n);
 //   2. base linear/angular acceleration tracking (PD on pose and twist) and swing-foot
 //      acceleration tracking (PD on the swing trajectory);
 //   3. contact-force tracking (the MPC's forces) and regularisation.
@@ -28,6 +28,10 @@ struct WbcConfig {
   double friction = 0.6;              // mu of the friction pyramid
   double max_normal_force = 1000.0;   // N per foot
   std::array<double, msg::kJoints> torque_limit{};  // N m (the robot's effort limits)
+  // rad/s (the robot's velocity limits; 0: none), a hard inequality of priority 1 on the rate
+  // one horizon ahead: |dq + ddq h| <= limit.
+  std::array<double, msg::kJoints> joint_velocity_limit{};
+  double velocity_limit_horizon = 0.02;  // s, h
   Eigen::Vector3d kp_base_linear{400, 400, 400};    // 1/s^2
   Eigen::Vector3d kd_base_linear{40, 40, 40};       // 1/s
   Eigen::Vector3d kp_base_angular{900, 900, 900};

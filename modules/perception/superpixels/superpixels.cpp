@@ -124,7 +124,7 @@ struct Superpixels::SegAcc {
 
 SuperpixelsConfig superpixels_config_from_yaml(const config::Node& map) {
   map.expect_only({"max_abs_y", "min_normal_up", "accept_unknown_label", "default_ground",
-                   "default_ground_depth", "default_ground_radius", "k_des", "n_iter", "w_n", "w_p", "w_w", "w_c", "d_n_max",
+                   "default_ground_depth", "default_ground_radius", "default_ground_margin", "k_des", "n_iter", "w_n", "w_p", "w_w", "w_c", "d_n_max",
                    "d_p_max", "d_w_max", "d_c_max", "ransac_iterations", "ransac_samples",
                    "ransac_eval", "ransac_inlier", "ransac_confidence", "seed", "region_inlier", "region_normal_deg",
                    "min_support", "warm_start", "warm_n_iter", "warm_hysteresis"});
@@ -141,6 +141,7 @@ SuperpixelsConfig superpixels_config_from_yaml(const config::Node& map) {
   c.default_ground = map.get_bool_or("default_ground", c.default_ground);
   c.default_ground_depth = f("default_ground_depth", c.default_ground_depth, 0.01, 10.0);
   c.default_ground_radius = f("default_ground_radius", c.default_ground_radius, 0.0, 1000.0);
+  c.default_ground_margin = f("default_ground_margin", c.default_ground_margin, 0.0, 10.0);
   c.k_des = i("k_des", c.k_des, 1, static_cast<std::int64_t>(Superpixels::kMaxClusters) / 2);
   c.n_iter = i("n_iter", c.n_iter, 1, 50);
   c.w_n = f("w_n", c.w_n, 0.0, 1e6);
@@ -210,7 +211,27 @@ void Superpixels::set_default_ground(double world_z, double x, double y) {
   ground_z_ = world_z;
   ground_x_ = x;
   ground_y_ = y;
+  ground_radius_ = -1.0f;
   have_ground_ = true;
+}
+
+void Superpixels::set_default_ground(const StartFloor& floor) {
+  set_default_ground(floor.height, floor.x, floor.y);
+  ground_radius_ = static_cast<float>(floor.radius);
+}
+
+StartFloor start_floor(const msg::BaseState& state, double foot_radius, double margin) {
+  StartFloor f;
+  f.x = state.world_T_base.translation[0];
+  f.y = state.world_T_base.translation[1];
+  double z = 0.0, reach = 0.0;
+  for (const auto& p : state.foot_position) {
+    z += p[2];
+    reach = std::max(reach, std::hypot(p[0] - f.x, p[1] - f.y));
+  }
+  f.height = z / static_cast<double>(state.foot_position.size()) - foot_radius;
+  f.radius = reach + margin;
+  return f;
 }
 
 void Superpixels::reset() {
@@ -246,6 +267,7 @@ void Superpixels::health_check(const msg::EgocanFloorImage& floor) {
     ground_z_ = world_T_egocan_.translation.z() - static_cast<double>(cfg_.default_ground_depth);
     ground_x_ = world_T_egocan_.translation.x();
     ground_y_ = world_T_egocan_.translation.y();
+    ground_radius_ = -1.0f;
     have_ground_ = true;
   }
   // Fill only within the radius: world xy of p is (R p + t).xy.
@@ -254,8 +276,8 @@ void Superpixels::health_check(const msg::EgocanFloorImage& floor) {
   const float r10 = static_cast<float>(Rw(1, 0)), r11 = static_cast<float>(Rw(1, 1)), r12 = static_cast<float>(Rw(1, 2));
   const float cx = static_cast<float>(world_T_egocan_.translation.x() - ground_x_);
   const float cy = static_cast<float>(world_T_egocan_.translation.y() - ground_y_);
-  const float r2 = cfg_.default_ground_radius > 0.0f ? cfg_.default_ground_radius * cfg_.default_ground_radius
-                                                     : std::numeric_limits<float>::infinity();
+  const float radius = ground_radius_ >= 0.0f ? ground_radius_ : cfg_.default_ground_radius;
+  const float r2 = radius > 0.0f ? radius * radius : std::numeric_limits<float>::infinity();
   const math::Vec3 n_E = world_T_egocan_.rotation.conjugate() * math::Vec3::UnitZ();
   const float gnx = static_cast<float>(n_E.x()), gny = static_cast<float>(n_E.y()),
               gnz = static_cast<float>(n_E.z());

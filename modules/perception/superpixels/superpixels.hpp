@@ -6,7 +6,7 @@
 //      (the paper's text says 0.5, the authors' code 0.9 on |n . e_y|) and a steppable label.
 //   2. Preprocessing (IV-D2): a pixel never observed (no floor_flags::kObserved) takes the default
 //      ground, the floor the robot starts on (a world plane, so it stays put as E moves); a pixel
-//      observed but rejected by the health check stays empty (ARCHITECTURE.md s.5). The paper
+//      observed but rejected by the health check stays empty (docs/architecture.md s.5). The paper
 //      assumes the start floor everywhere not yet seen; once the robot has left it, that invents
 //      floor beside it (over a pit, say), so the fill is limited to default_ground_radius around
 //      the start (0: unlimited, the paper).
@@ -71,6 +71,9 @@ struct SuperpixelsConfig {
   bool default_ground = true;     // fill never-observed pixels with the start floor
   float default_ground_depth = 0.337f;  // m below the camera at the first update (Go2 standing)
   float default_ground_radius = 1.0f;   // m around the start (world xy) it is assumed; 0: anywhere
+  // With the start stance known (StartFloor): the floor is assumed within the farthest foot's
+  // distance from the base plus this (m); the robot's own size sets the fill, not a constant.
+  float default_ground_margin = 0.25f;
   // --- SLIC (Sec. IV-D3), defaults of PARAMETERS.md "Superpixels"
   int k_des = 175;
   int n_iter = 5;
@@ -119,6 +122,17 @@ struct SuperpixelCluster {
   std::int16_t u_min = 0, u_max = 0, v_min = 0, v_max = 0;  // pixel bounding box (inclusive)
 };
 
+// The start floor from the start stance (Sec. IV-D2's "floor the robot stands on"): the plane
+// z = height under the feet (mean foot centre height less the foot radius), assumed within
+// `radius` of the base (the farthest foot plus the margin). Sized by the robot, so a camera that
+// cannot see its own front feet (ANYmal C) still gets the floor under the whole stance.
+struct StartFloor {
+  double height = 0.0;     // world z
+  double x = 0.0, y = 0.0; // world xy of the centre (the base)
+  double radius = 0.0;     // m
+};
+StartFloor start_floor(const msg::BaseState& state, double foot_radius, double margin);
+
 class Superpixels {
  public:
   // Upper bounds of the preallocated arrays.
@@ -133,6 +147,9 @@ class Superpixels {
   // The start floor as a world plane z = height (normal up) around world (x, y). Without a call,
   // the first update takes it default_ground_depth below the camera, around the camera.
   void set_default_ground(double world_z, double x, double y);
+  // The same from the start stance, with its own radius (StartFloor).
+  void set_default_ground(const StartFloor& floor);
+  bool has_default_ground() const { return have_ground_; }
   // Forgets the warm-start state and the default ground.
   void reset();
 
@@ -196,6 +213,7 @@ class Superpixels {
   math::Pose world_T_egocan_{};
   bool have_ground_ = false;
   double ground_z_ = 0, ground_x_ = 0, ground_y_ = 0;
+  float ground_radius_ = -1.0f;  // < 0: cfg_.default_ground_radius
   std::uint64_t update_count_ = 0;
 
   // Per pixel.

@@ -9,6 +9,7 @@
 #include "common/bounded_heap.hpp"
 #include "common/config/config.hpp"
 #include "common/math/se3.hpp"
+#include "common/msg/region_geometry.hpp"
 
 namespace quadpips::planning {
 
@@ -168,18 +169,23 @@ FootholdSearchParams FootholdSearchParams::from_config(const config::Node& root,
   robots.expect_only({"go2", "anymal_c"});
   if (!robots.has(robot)) robots.fail("no robot '" + std::string(robot) + "' (expected go2 or anymal_c)");
   const config::Node r = robots.at(robot);
-  r.expect_only({"nominal_torso_height", "hip", "torso_search", "foothold_search"});
+  r.expect_only({"nominal_torso_height", "hip", "torso_search", "foothold_search", "swing_to"});
 
   FootholdSearchParams p;
   const config::Node fs = root.at("foothold_search");
-  fs.expect_only({"gait", "acyclic", "goal_tolerance", "step_cost", "heuristic_weight", "max_expansions", "max_nodes",
-                  "max_time_ms", "reach_frame"});
+  fs.expect_only({"gait", "acyclic", "goal_tolerance", "final_goal_tolerance", "step_cost", "stance_cost", "yaw_cost", "sync_cost", "min_clearance",
+                  "heuristic_weight", "max_expansions", "max_nodes", "max_time_ms", "reach_frame"});
   const std::string gait = fs.get_enum("gait", {"standing_trot", "trot", "static_walk"});
   p.gait = gait == "trot" ? Gait::kTrot : gait == "static_walk" ? Gait::kStaticWalk : Gait::kStandingTrot;
   p.acyclic = fs.get_bool("acyclic");
   p.reach_at_touchdown = fs.get_enum_or("reach_frame", "liftoff", {"liftoff", "touchdown"}) == "touchdown";
   p.goal_tolerance = fs.get_double("goal_tolerance", 0.0, 10.0);
+  p.final_goal_tolerance = fs.get_double_or("final_goal_tolerance", 0.0, 0.0, 10.0);
   p.step_cost = fs.get_double("step_cost", 0.0, 10.0);
+  p.stance_cost = fs.get_double_or("stance_cost", 0.0, 0.0, 100.0);
+  p.yaw_cost = fs.get_double_or("yaw_cost", 0.0, 0.0, 100.0);
+  p.sync_cost = fs.get_double_or("sync_cost", 0.0, 0.0, 100.0);
+  p.min_clearance = fs.get_double_or("min_clearance", 0.0, 0.0, 1.0);
   p.heuristic_weight = fs.get_double("heuristic_weight", 1.0, 10.0);
   p.max_expansions = static_cast<std::uint32_t>(fs.get_int("max_expansions", 1, 100000000));
   p.max_nodes = static_cast<std::uint32_t>(fs.get_int("max_nodes", 16, 16000000));
@@ -232,11 +238,13 @@ struct FootholdSearch::Impl {
 
   FootholdSearchParams p;
   SwingCycle cycle;
+  const StanceFeasibility* feasibility = nullptr;
 
   // Points: regions by message index, then the four start feet.
   std::vector<Vec3> point, normal;
   std::vector<std::int32_t> region_of;  // region index of a point (-1: none)
   std::vector<std::uint8_t> steppable;
+  std::vector<std::uint8_t> fits;  // the region's pose lies min_clearance inside it
   std::uint32_t n_regions = 0;
   PointGrid grid;
 
@@ -251,6 +259,7 @@ struct FootholdSearch::Impl {
   bool capacity_hit = false;
 
   Vec3 goal = Vec3::Zero();
+  double tolerance = 0.25;  // of this plan: goal_tolerance, or final_goal_tolerance at the global goal
   double h_scale = 1.0;  // heuristic per metre of distance beyond the tolerance (see plan())
   FootholdSearchStats stats;
   msg::FootholdPlan out;
@@ -261,6 +270,7 @@ struct FootholdSearch::Impl {
     normal.resize(kPoints);
     region_of.resize(kPoints);
     steppable.resize(kPoints);
+    fits.resize(kPoints);
     grid.allocate(kPoints);
     nodes.resize(p.max_nodes);
     std::size_t cap = 1;
@@ -321,8 +331,61 @@ struct FootholdSearch::Impl {
            std::abs(x.dot(lf - lh) - p.stance.length) < l_lim && std::abs(x.dot(rf - rh) - p.stance.length) < l_lim;
   }
 
+  // The edge weight's terms beyond the torso distance (stance_cost, yaw_cost: the header).
+  double shape_cost(const std::array<std::uint16_t, kLegs>& f, const Vec3& t, const Vec3& x, const Vec3& z,
+                    const Vec3& prev_x, const std::array<std::uint16_t, kLegs>& u_feet) const {
+    double c = 0.0;
+    if (p.stance_cost > 0.0) {
+      const Vec3 y = z.cross(x);
+      double dev = 0.0;
+      for (std::size_t leg = 0; leg < kLegs; ++leg) {
+        const double sy = (leg == kLF || leg == kLH) ? 0.5 : -0.5;
+        dev += std::abs(y.dot(point[f[leg]] - t) - sy * p.stance.width);
+      }
+      c += p.stance_cost * dev;
+    }
+    if (p.sync_cost > 0.0) {  // two swing feet: the difference of their steps (0 for a straight trot)
+      int moved[2] = {-1, -1}, n = 0;
+      for (std::size_t leg = 0; leg < kLegs && n <= 2; ++leg) {
+        if (f[leg] != u_feet[leg]) {
+          if (n < 2) moved[n] = static_cast<int>(leg);
+          ++n;
+        }
+      }
+      if (n == 2) {
+        const auto a = static_cast<std::size_t>(moved[0]), b = static_cast<std::size_t>(moved[1]);
+        const Vec3 d = (point[f[a]] - point[u_feet[a]]) - (point[f[b]] - point[u_feet[b]]);
+        c += p.sync_cost * std::hypot(d.x(), d.y());
+      }
+    }
+    if (p.yaw_cost > 0.0) {  // heading change: between the x axes' horizontal directions
+      c += p.yaw_cost * std::abs(math::wrap_angle(std::atan2(x.y(), x.x()) - std::atan2(prev_x.y(), prev_x.x())));
+    }
+    return c;
+  }
+
   double heuristic(double goal_distance) const {
-    return h_scale * std::max(0.0, goal_distance - p.goal_tolerance);
+    return h_scale * std::max(0.0, goal_distance - tolerance);
+  }
+
+  // The kinematic check (StanceFeasibility) of a stored stance, done lazily when A* pops it:
+  // thousands of stances are offered per plan, a few dozen are expanded.
+  bool kinematically_feasible(const ContactModeFamily& v) const {
+    if (feasibility == nullptr) return true;
+    math::Mat3 r;
+    r.col(0) = v.x_axis;
+    r.col(1) = v.z_axis.cross(v.x_axis);
+    r.col(2) = v.z_axis;
+    const math::Quat q(r);
+    msg::PoseData torso;
+    torso.rotation = {q.w(), q.x(), q.y(), q.z()};
+    torso.translation = to_arr(v.torso);
+    std::array<msg::Vec3f, kLegs> contact{}, nrm{};
+    for (std::size_t leg = 0; leg < kLegs; ++leg) {
+      contact[leg] = to_arr(point[v.foot[leg]]);
+      nrm[leg] = to_arr(normal[v.foot[leg]]);
+    }
+    return feasibility->reachable(torso, contact, nrm);
   }
 
   std::int32_t new_node() {
@@ -337,16 +400,22 @@ struct FootholdSearch::Impl {
              std::uint8_t next_phase) {
     ++stats.candidates;
     Vec3 t, x, z;
-    if (!nominal_torso(f, t, x, z) || !stable(f, x, z)) return;  // stance stability
+    if (!nominal_torso(f, t, x, z) || !stable(f, x, z)) {  // stance stability
+      ++stats.rejected_stability;
+      return;
+    }
     if (p.reach_at_touchdown) {  // reachability of each swing foot from the new stance's torso
       const Vec3 y = z.cross(x);
       for (std::size_t leg = 0; leg < kLegs; ++leg) {
         if (f[leg] == u.foot[leg]) continue;
         const Vec3 rel = point[f[leg]] - t;
-        if (!p.reach.contains(leg, {x.dot(rel), y.dot(rel), z.dot(rel)})) return;
+        if (!p.reach.contains(leg, {x.dot(rel), y.dot(rel), z.dot(rel)})) {
+          ++stats.rejected_reach;
+          return;
+        }
       }
     }
-    const double gv = u.g + (t - u.torso).norm() + p.step_cost;
+    const double gv = u.g + (t - u.torso).norm() + p.step_cost + shape_cost(f, t, x, z, u.x_axis, u.foot);
     const std::uint64_t key = key_of(f, next_phase);
     HashEntry& e = slot(key);
     ContactModeFamily* v = nullptr;
@@ -401,13 +470,23 @@ struct FootholdSearch::Impl {
         grid.for_each_near(lift.x(), lift.y(), [&](std::int32_t r) {
           const auto rs = static_cast<std::size_t>(r);
           if (!steppable[rs] || r == lift_region) return;
+          if (!fits[rs]) {
+            ++stats.rejected_clearance;
+            return;
+          }
           for (std::size_t o = 0; o < kLegs; ++o) {  // distinct from every stance foot's region
             if (!(swing & leg_bit(o)) && region_of[u.foot[o]] == r) return;
           }
           const Vec3 d = point[rs] - lift;
-          if (d.squaredNorm() > swing2) return;  // swing distance
+          if (d.squaredNorm() > swing2) {  // swing distance
+            ++stats.rejected_swing_distance;
+            return;
+          }
           const Vec3 rel = point[rs] - u.torso;
-          if (!p.reach_at_touchdown && !p.reach.contains(leg, {u.x_axis.dot(rel), y_axis.dot(rel), u.z_axis.dot(rel)})) return;
+          if (!p.reach_at_touchdown && !p.reach.contains(leg, {u.x_axis.dot(rel), y_axis.dot(rel), u.z_axis.dot(rel)})) {
+            ++stats.rejected_reach;
+            return;
+          }
           cand[s][n++] = static_cast<std::uint16_t>(r);
         });
         n_cand[s] = n;
@@ -485,6 +564,7 @@ struct FootholdSearch::Impl {
       normal[i] = nn > 1e-9 ? Vec3(n / nn) : Vec3::UnitZ();
       region_of[i] = static_cast<std::int32_t>(i);
       steppable[i] = r.label == msg::Steppability::kSteppable && nn > 1e-9;
+      fits[i] = p.min_clearance <= 0.0 || msg::region_clearance(r, 0.0, 0.0) >= p.min_clearance;
       if (steppable[i]) {
         ++n_step;
         min_x = std::min(min_x, point[i].x());
@@ -511,6 +591,7 @@ struct FootholdSearch::Impl {
       region_of[pt] = -1;
       normal[pt] = Vec3::UnitZ();
       steppable[pt] = 0;
+      if (req.start.region[leg] != msg::kNoRegion) ++stats.start_on_regions;
       for (std::uint32_t i = 0; i < n_regions; ++i) {
         if (req.start.region[leg] != msg::kNoRegion && regions.regions[i].id == req.start.region[leg]) {
           region_of[pt] = static_cast<std::int32_t>(i);
@@ -540,6 +621,7 @@ struct FootholdSearch::Impl {
 
     // Start family.
     goal = to_vec(req.local_goal.translation);
+    tolerance = req.final_goal && p.final_goal_tolerance > 0.0 ? p.final_goal_tolerance : p.goal_tolerance;
     ++gen;
     if (gen == 0) {
       for (auto& e : table) e.gen = 0;
@@ -572,7 +654,11 @@ struct FootholdSearch::Impl {
       ContactModeFamily& u = nodes[static_cast<std::size_t>(top.node)];
       if (u.closed || top.g > u.g) continue;  // stale
       u.closed = 1;
-      if (u.goal_distance <= p.goal_tolerance) {
+      if (top.node != s0 && !kinematically_feasible(u)) {  // lazily: a stance the TO cannot reach
+        ++stats.rejected_kinematics;
+        continue;
+      }
+      if (u.goal_distance <= tolerance) {
         reached = top.node;
         break;
       }
@@ -615,10 +701,11 @@ msg::Stance FootholdSearch::start_stance(const msg::PlanarRegions& regions, cons
   const std::uint32_t n = std::min<std::uint32_t>(regions.count, msg::kMaxRegions);
   for (std::size_t leg = 0; leg < kLegs; ++leg) {
     s.in_contact[leg] = true;
-    s.foot[leg] = state.foot_position[leg];
     s.region[leg] = msg::kNoRegion;
-    const Vec3 f = to_vec(state.foot_position[leg]);
+    const Vec3 centre = to_vec(state.foot_position[leg]);
+    const Vec3 f = centre - impl_->p.foot_radius * Vec3::UnitZ();  // contact point (world z until a region is found)
     double nearest = 0.10;
+    Vec3 region_normal = Vec3::UnitZ();
     for (std::uint32_t i = 0; i < n; ++i) {
       const msg::PlanarRegion& r = regions.regions[i];
       const msg::Quatd& q = r.world_T_region.rotation;
@@ -626,14 +713,17 @@ msg::Stance FootholdSearch::start_stance(const msg::PlanarRegions& regions, cons
       const Vec3 local = pose.inverse() * f;
       if (std::abs(local.z()) <= 0.05 && inside_convex(r, local.x(), local.y())) {
         s.region[leg] = r.id;
+        region_normal = to_vec(r.normal).normalized();
         break;
       }
       const double d = (f - pose.translation).norm();
       if (d < nearest) {
         nearest = d;
         s.region[leg] = r.id;
+        region_normal = to_vec(r.normal).normalized();
       }
     }
+    s.foot[leg] = to_arr(centre - impl_->p.foot_radius * region_normal);
   }
   s.torso = state.world_T_base;
   return s;
@@ -653,6 +743,7 @@ const msg::FootholdPlan& FootholdSearch::step(const msg::PlanarRegions& regions,
   FootholdRequest req;
   req.start = start_stance(regions, state);
   req.local_goal = torso.local_goal;
+  req.final_goal = torso.reached_goal;
   impl_->plan(regions, req, out);
   out.t_sample = std::max({regions.t_sample, state.t_sample, torso.t_sample});
   return out;
@@ -666,6 +757,7 @@ void FootholdSearch::set_gait(Gait gait) {
   impl_->p.gait = gait;
   impl_->cycle = swing_cycle(impl_->p.gait, impl_->p.acyclic);
 }
+void FootholdSearch::set_feasibility(const StanceFeasibility* f) { impl_->feasibility = f; }
 void FootholdSearch::set_acyclic(bool acyclic) {
   impl_->p.acyclic = acyclic;
   impl_->cycle = swing_cycle(impl_->p.gait, impl_->p.acyclic);

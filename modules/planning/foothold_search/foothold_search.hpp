@@ -18,8 +18,14 @@
 //                     hind widths and |l - l_ideal| / l_ideal < eps_l for the left and right
 //                     lengths, measured in the stance's nominal torso frame (signed: a left foot
 //                     right of its right foot is a negative width);
-//   swing distance    ||p_liftoff - p_touchdown|| <= d_max_swing.
-// Edge weight: the distance between consecutive nominal torso positions plus step_cost.
+//   swing distance    ||p_liftoff - p_touchdown|| <= d_max_swing;
+//   clearance         the touchdown region's pose lies min_clearance inside its boundary (ours:
+//                     the swing TO's margin, so the TO never refuses a foothold for it);
+//   kinematics        where a StanceFeasibility is set (ours): the swing TO's own IK reaches the
+//                     new stance from a torso near its nominal one.
+// Edge weight: the distance between consecutive nominal torso positions plus step_cost, plus
+// (ours) stance_cost x sum_i |y_t'(p_i - torso) -+ w_ideal / 2| over the new stance's feet,
+// yaw_cost x |heading change| and sync_cost x ||(step_a - step_b)_xy|| for two swing feet.
 // Heuristic: w (1 + step_cost / d_torso_max) max(0, ||p_torso - p_LG|| - goal_tolerance), where
 // d_torso_max bounds the torso motion of one transition (half the swing distance, plus what the
 // mean normal can move the torso on tilted regions). With w = 1 it is admissible and consistent
@@ -50,7 +56,7 @@ class Node;
 
 namespace quadpips::planning {
 
-// Feet, in the order used everywhere (ARCHITECTURE.md s.4).
+// Feet, in the order used everywhere (docs/architecture.md s.4).
 enum Leg : std::uint8_t { kLF = 0, kRF = 1, kLH = 2, kRH = 3 };
 inline constexpr std::uint8_t leg_bit(std::size_t leg) { return static_cast<std::uint8_t>(1u << leg); }
 
@@ -90,6 +96,9 @@ struct IdealStance {
 
 struct FootholdSearchParams {
   double nominal_torso_height = 0.325;  // m
+  // m, the robot's foot sphere (the robot YAML; set by the caller): measured feet are sphere
+  // centres, footholds are contact points on the regions.
+  double foot_radius = 0.0;
   std::array<double, 2> hip{0.1934, 0.0465};  // LF hip (x, y) in the torso frame (views)
   double max_swing_distance = 0.25;     // m, d^max_swing
   IdealStance stance{};
@@ -102,7 +111,24 @@ struct FootholdSearchParams {
   // its body length, where lift-off reach deadlocks).
   bool reach_at_touchdown = false;
   double goal_tolerance = 0.25;         // m
+  // m, ours: when q_LG is the global goal (the torso path reached it). The trial's goal radius is
+  // measured on the real torso, a few cm off the nominal one: stopping at 0.25 m never got in.
+  // 0: goal_tolerance.
+  double final_goal_tolerance = 0.0;
   double step_cost = 0.01;              // m per transition
+  // Ours (the paper's edge weight is the torso distance alone, so every stance shape within the
+  // stability bounds ties and the plan wanders): metres added per metre of the new stance's feet
+  // away sideways from the ideal stance (+-w/2 across its nominal torso frame, summed over the
+  // feet; along it a trot's feet lead and trail by half a step by design), and per radian of
+  // heading change. 0: the paper.
+  double stance_cost = 0.0;
+  double yaw_cost = 0.0;
+  // Ours: metres per metre of the difference between two swing feet's steps (xy): a diagonal pair
+  // that steps alike (a straight trot) costs nothing, one foot racing ahead of its partner does.
+  double sync_cost = 0.0;
+  // A touchdown region's pose must lie this far inside its boundary (msg::region_clearance): the
+  // margin the swing TO keeps (one feasibility model for both). 0: any region.
+  double min_clearance = 0.0;           // m
   double heuristic_weight = 1.0;        // 1: A* (optimal); > 1: weighted A*, cost <= weight x optimal
   std::uint32_t max_expansions = 4000;
   std::uint32_t max_nodes = 50000;      // storage, sized at construction
@@ -118,6 +144,7 @@ struct FootholdRequest {
   // msg::kNoRegion). A start foot keeps its measured position until it first swings.
   msg::Stance start{};
   msg::PoseData local_goal{};  // q_LG
+  bool final_goal = false;     // q_LG is the global goal (final_goal_tolerance applies)
   // Index into swing_cycle(gait, false) of the first swing set; -1 lets the search choose.
   // Ignored in acyclic mode.
   int first_phase = -1;
@@ -145,6 +172,27 @@ struct FootholdSearchStats {
   std::uint64_t candidates = 0;   // full stances evaluated against the constraints
   double plan_cost = 0;           // cost of the returned stances (edge weights summed)
   double goal_distance = 0;       // ||nominal torso of the last stance - p_LG||
+  // Why candidates were turned away (per swing foot and region, or per full stance): what the
+  // search saw when a plan comes back short.
+  std::uint64_t rejected_swing_distance = 0;  // touchdown region farther than d_max_swing
+  std::uint64_t rejected_reach = 0;           // outside the superquadric
+  std::uint64_t rejected_stability = 0;       // full stance outside the ideal stance's errors
+  std::uint64_t rejected_clearance = 0;       // touchdown region too small for the margin
+  std::uint64_t rejected_kinematics = 0;      // no torso pose reaches the stance (StanceFeasibility)
+  std::uint32_t start_on_regions = 0;         // start feet on a region (of 4)
+};
+
+// A kinematic check of a full stance that the planner shares with the whole-body planner after
+// it (the swing TO owns it, planning/swing_to's StanceKinematics): true when a torso pose near
+// the stance's nominal one reaches every foot inside the joint limits. One feasibility model, so
+// the planner never proposes a stance the TO must refuse.
+class StanceFeasibility {
+ public:
+  virtual ~StanceFeasibility() = default;
+  // torso: the nominal torso pose; contact[i], normal[i]: foot i's contact point and surface
+  // normal (world). Allocation-free.
+  virtual bool reachable(const msg::PoseData& torso, const std::array<msg::Vec3f, msg::kLegs>& contact,
+                         const std::array<msg::Vec3f, msg::kLegs>& normal) const noexcept = 0;
 };
 
 class FootholdSearch {
@@ -166,12 +214,16 @@ class FootholdSearch {
   // or the input is unusable (count = 0). stats() says which.
   void plan(const msg::PlanarRegions& regions, const FootholdRequest& request, msg::FootholdPlan& out);
 
-  // The start stance step() uses: each foot on the steppable region whose polygon contains it
+  // The start stance step() uses: each foot's contact point (its measured centre less the foot
+  // radius along the region normal, or world z) on the steppable region whose polygon contains it
   // (within 5 cm of the plane), else the nearest region centroid within 10 cm, else kNoRegion.
   msg::Stance start_stance(const msg::PlanarRegions& regions, const msg::BaseState& state) const;
 
   void set_gait(Gait gait);
   void set_acyclic(bool acyclic);
+  // The kinematic check every new stance must pass (nullptr: none, the paper's superquadrics
+  // alone). The caller keeps it alive.
+  void set_feasibility(const StanceFeasibility* f);
 
   const FootholdSearchStats& stats() const;
   const FootholdSearchParams& params() const;

@@ -1,5 +1,7 @@
 #include "planning/swing_to/swing_to.hpp"
 
+#include "common/config/config.hpp"
+
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 #pragma GCC diagnostic ignored "-Wshadow"
@@ -407,8 +409,8 @@ void TransitionNlp::bounds(double* x_l, double* x_u, double* g_l, double* g_u) c
   }
   for (int k = 0; k < kKnots; ++k) {
     for (int j = 0; j < 12; ++j) {
-      x_l[kStage * k + kOffRate + j] = -model_.dq_max[uz(j)];
-      x_u[kStage * k + kOffRate + j] = model_.dq_max[uz(j)];
+      x_l[kStage * k + kOffRate + j] = -cfg_.joint_rate_fraction * model_.dq_max[uz(j)];
+      x_u[kStage * k + kOffRate + j] = cfg_.joint_rate_fraction * model_.dq_max[uz(j)];
     }
     // Stance: three faces as bounds, w >= 0; swing: f = 0 (w fixed at 0).
     for (int i = 0; i < kLegs; ++i)
@@ -453,7 +455,7 @@ void TransitionNlp::initial_point(double* z) const {
   for (int k = 0; k < kKnots; ++k)
     for (int j = 0; j < 12; ++j) {
       double& v = z[kStage * k + kOffRate + j];
-      v = std::clamp(v, -model_.dq_max[uz(j)], model_.dq_max[uz(j)]);
+      v = std::clamp(v, -cfg_.joint_rate_fraction * model_.dq_max[uz(j)], cfg_.joint_rate_fraction * model_.dq_max[uz(j)]);
     }
 }
 
@@ -734,7 +736,7 @@ double max_violation(const SrbdModel& model, const SwingToConfig& cfg, const Tra
         v = std::max(v, model.q_min[uz(j)] + cfg.joint_limit_margin - q);
         v = std::max(v, q - model.q_max[uz(j)] + cfg.joint_limit_margin);
       }
-      if (k < kKnots) v = std::max(v, std::fabs(u[uz(k)](kIdxJointVel + j)) - model.dq_max[uz(j)]);
+      if (k < kKnots) v = std::max(v, std::fabs(u[uz(k)](kIdxJointVel + j)) - cfg.joint_rate_fraction * model.dq_max[uz(j)]);
     }
     for (int i = 0; i < kLegs; ++i) {
       const bool c = p.contact[uz(k)][uz(i)];
@@ -921,10 +923,27 @@ SwingTrajectoryOptimizer::SwingTrajectoryOptimizer(const SrbdModel& model, const
   if (cfg_.conservative_retry) solver_->conservative = make(false, false);
 }
 
+SwingToConfig load_swing_to_config(const std::string& planning_yaml, std::string_view robot) {
+  SwingToConfig c;
+  const config::Node root = config::Node::load_file(planning_yaml);
+  const config::Node r = root.at("robots").at(robot);
+  if (const auto t = r.find("swing_to")) {
+    t->expect_only({"horizon", "liftoff", "touchdown", "apex"});
+    c.horizon = t->get_double_or("horizon", c.horizon, 0.1, 5.0);
+    c.liftoff = t->get_double_or("liftoff", c.liftoff, 0.0, 5.0);
+    c.touchdown = t->get_double_or("touchdown", c.touchdown, 0.0, 5.0);
+    c.apex = t->get_double_or("apex", c.apex, 0.0, 1.0);
+    if (!(0.0 < c.liftoff && c.liftoff < c.touchdown && c.touchdown <= c.horizon)) {
+      t->fail("expected 0 < liftoff < touchdown <= horizon");
+    }
+  }
+  return c;
+}
+
 SwingTrajectoryOptimizer::~SwingTrajectoryOptimizer() = default;
 
-double SwingTrajectoryOptimizer::inverse_kinematics(const Vec3& p, const Vec3& theta, const std::array<Vec3, kLegs>& feet,
-                                                   Eigen::Matrix<double, 12, 1>& q) const {
+double StanceKinematics::inverse_kinematics(const Vec3& p, const Vec3& theta, const std::array<Vec3, kLegs>& feet,
+                                           Eigen::Matrix<double, 12, 1>& q, double extra_margin) const noexcept {
   const Mat3 R = control::mpc::rotation_zyx(theta);
   double worst = 0.0;
   for (int i = 0; i < kLegs; ++i) {
@@ -932,16 +951,19 @@ double SwingTrajectoryOptimizer::inverse_kinematics(const Vec3& p, const Vec3& t
     Vec3 ql = q.segment<3>(3 * i);
     Vec3 lo, hi;
     for (int j = 0; j < 3; ++j) {
-      lo(j) = model_.q_min[uz(3 * i + j)] + cfg_.joint_limit_margin;
-      hi(j) = model_.q_max[uz(3 * i + j)] - cfg_.joint_limit_margin;
+      lo(j) = model_.q_min[uz(3 * i + j)] + cfg_.joint_limit_margin + extra_margin;
+      hi(j) = model_.q_max[uz(3 * i + j)] - cfg_.joint_limit_margin - extra_margin;
     }
     LegKinematics lk;
-    double err = 0.0;
+    double err = 0.0, prev = std::numeric_limits<double>::infinity();
     for (int it = 0; it < 60; ++it) {
       control::mpc::leg_kinematics(model_.legs[uz(i)], ql, lk);
       const Vec3 e = target - lk.foot;
       err = e.norm();
       if (err < 1e-12) break;
+      // Stalled against a joint limit (or out of reach): no sample of this pose will do better.
+      if (err > 0.999 * prev && err > 1e-6) break;
+      prev = err;
       // Pseudo-inverse step J' (J J' + eps I)^-1 e (eps only guards a singular knee).
       const Mat3 JJt = lk.jacobian * lk.jacobian.transpose() + 1e-10 * Mat3::Identity();
       Vec3 dq = lk.jacobian.transpose() * JJt.ldlt().solve(e);
@@ -955,6 +977,34 @@ double SwingTrajectoryOptimizer::inverse_kinematics(const Vec3& p, const Vec3& t
     worst = std::max(worst, err);
   }
   return worst;
+}
+
+bool StanceKinematics::pose(const Vec3& torso_position, const Mat3& R, double yaw_hint, const std::array<Vec3, kLegs>& feet,
+                            Vec3& pos, Vec3& th, Eigen::Matrix<double, 12, 1>& q, double extra_margin) const noexcept {
+  th = control::mpc::euler_zyx(R, yaw_hint);
+  for (const double dz : cfg_.torso_height_samples) {
+    pos = torso_position + dz * R.col(2);
+    for (int j = 0; j < 12; ++j) q(j) = model_.nominal_joints[uz(j)];
+    if (inverse_kinematics(pos, th, feet, q, extra_margin) < 1e-9) return true;
+  }
+  return false;
+}
+
+bool StanceKinematics::reachable(const msg::PoseData& torso, const std::array<msg::Vec3f, msg::kLegs>& contact,
+                                 const std::array<msg::Vec3f, msg::kLegs>& normal) const noexcept {
+  const auto& rq = torso.rotation;
+  const Mat3 R = Eigen::Quaterniond(rq[0], rq[1], rq[2], rq[3]).normalized().toRotationMatrix();
+  std::array<Vec3, kLegs> feet;
+  for (int l = 0; l < kLegs; ++l) feet[uz(l)] = v3(contact[uz(l)]) + model_.foot_radius * v3(normal[uz(l)]).normalized();
+  Vec3 pos, th;
+  Eigen::Matrix<double, 12, 1> q;
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  return pose(v3(torso.translation), R, yaw, feet, pos, th, q, cfg_.planner_joint_margin);
+}
+
+double SwingTrajectoryOptimizer::inverse_kinematics(const Vec3& p, const Vec3& theta, const std::array<Vec3, kLegs>& feet,
+                                                   Eigen::Matrix<double, 12, 1>& q) const {
+  return kin_.inverse_kinematics(p, theta, feet, q);
 }
 
 bool SwingTrajectoryOptimizer::setup(const msg::FootholdPlan& plan, std::size_t i, const msg::PlanarRegions& regions,
@@ -1041,30 +1091,27 @@ bool SwingTrajectoryOptimizer::setup(const msg::FootholdPlan& plan, std::size_t 
     for (int l = 0; l < kLegs; ++l)
       p.contact[uz(k)][uz(l)] = !p.swing[uz(l)] || k < p.liftoff_knot || k >= p.touchdown_knot;
 
-  // Torso poses: sampled along each stance's torso z; the first whose IK reaches every foot.
+  // Torso poses: sampled along each stance's torso z; the first whose IK reaches every foot
+  // (StanceKinematics, the model the foothold planner checks its stances with).
   auto pose_of = [&](const msg::Stance& s, double yaw_hint, Vec3& pos, Vec3& th, Eigen::Matrix<double, 12, 1>& q) {
     const auto& rq = s.torso.rotation;
     const Mat3 R = Eigen::Quaterniond(rq[0], rq[1], rq[2], rq[3]).normalized().toRotationMatrix();
-    th = control::mpc::euler_zyx(R, yaw_hint);
     std::array<Vec3, kLegs> feet;
     for (int l = 0; l < kLegs; ++l) {
       const std::size_t L = uz(l);
       feet[L] = &s == &a ? p.foot_start[L] : p.foot_end[L];
     }
-    for (const double dz : cfg_.torso_height_samples) {
-      pos = v3(s.torso.translation) + dz * R.col(2);
-      for (int j = 0; j < 12; ++j) q(j) = model_.nominal_joints[uz(j)];
-      if (inverse_kinematics(pos, th, feet, q) < 1e-9) return true;
-    }
-    return false;
+    return kin_.pose(v3(s.torso.translation), R, yaw_hint, feet, pos, th, q);
   };
   Vec3 pa, tha, pb, thb;
   Eigen::Matrix<double, 12, 1> qa, qb;
   const auto& rq0 = a.torso.rotation;
   const double yaw_a = control::mpc::euler_zyx(Eigen::Quaterniond(rq0[0], rq0[1], rq0[2], rq0[3]).normalized().toRotationMatrix(), 0.0)(0);
-  if (!pose_of(a, yaw_a, pa, tha, qa) || !pose_of(b, yaw_a, pb, thb, qb)) {
+  // From a given start state the first stance's pose is that state's (not sampled).
+  const bool a_ok = start != nullptr || pose_of(a, yaw_a, pa, tha, qa);
+  if (!a_ok || !pose_of(b, yaw_a, pb, thb, qb)) {
     status = SolveStatus::kInfeasibleStance;
-    why = tr + ": no sampled torso pose reaches every foot of stance " + std::to_string(pose_of(a, yaw_a, pa, tha, qa) ? i + 1 : i) +
+    why = tr + ": no sampled torso pose reaches every foot of stance " + std::to_string(a_ok ? i + 1 : i) +
           " inside the joint limits (IK)";
     return false;
   }

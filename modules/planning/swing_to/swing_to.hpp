@@ -41,9 +41,11 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/msg/messages.hpp"
+#include "planning/foothold_search/foothold_search.hpp"
 #include "control/gait/gait.hpp"
 #include "control/mpc/ocp.hpp"
 
@@ -67,6 +69,10 @@ struct SwingToConfig {
   double friction = 0.5;   // mu of the cone; the pyramid uses mu / sqrt(2)
   double region_margin = 0.02;       // m inside the region boundary
   double joint_limit_margin = 0.05;  // rad inside the URDF limits
+  // Joint rates planned at most this fraction of the URDF's velocity limits: the WBC's tracking
+  // of a swing overshoots the planned rate, and the drive's limit is a hard one (ANYmal C's
+  // 7.5 rad/s knees reached 9 rad/s tracking a swing planned at the limit).
+  double joint_rate_fraction = 0.8;
   // Q diagonal (v_G, k/m, p, theta, q_j) and R (forces per f_nom^2, joint rates).
   std::array<double, kNx> Q{20, 20, 20, 20, 20, 20, 500, 500, 500, 300, 300, 300,
                             30, 30, 30, 30, 30, 30, 30, 30, 30, 30, 30, 30};
@@ -97,8 +103,18 @@ struct SwingToConfig {
   // Accepted only when the solver says so AND the independent re-check finds every constraint
   // within this (the "never hand back a non-converged trajectory" rule).
   double accept_violation = 1e-7;
-  std::array<double, 5> torso_height_samples{0.0, -0.02, 0.02, -0.04, -0.06};  // m, along the torso's z
+  std::array<double, 7> torso_height_samples{0.0, -0.02, 0.02, -0.04, 0.04, -0.06, -0.08};  // m, along the torso's z
+  // The foothold planner's check of a stance (StanceKinematics::reachable) keeps this much more
+  // from the joint limits than the TO: the TO starts from where the feet really are, a few cm
+  // from the planned footholds, and must still reach the stance the planner accepted.
+  double planner_joint_margin = 0.05;  // rad
 };
+
+// The robot's transition timing and swing height from config/planning.yaml
+// (`robots.<robot>.swing_to`: horizon, liftoff, touchdown, apex; README-planning.md), over the
+// defaults above; absent keys keep them. A large robot with joint rate limits low for its leg
+// length (ANYmal C: 7.5 rad/s) needs a slower swing than the Go2's 0.3 s.
+SwingToConfig load_swing_to_config(const std::string& planning_yaml, std::string_view robot);
 
 enum class SolveStatus : std::uint8_t {
   kNone = 0,
@@ -204,6 +220,31 @@ class TransitionNlp {
   std::vector<std::array<Eigen::Matrix3d, kLegs>> face_map_;  // per knot and leg: f = M w (face coordinates)
 };
 
+// The kinematic model of a stance the swing TO solves from, shared with the foothold planner
+// (planning::StanceFeasibility): torso poses sampled along the stance's torso z
+// (torso_height_samples), the first whose leg IK (Jacobian pseudo-inverse Newton from the
+// nominal joints, joint limits less joint_limit_margin) places every foot centre on its contact.
+class StanceKinematics final : public StanceFeasibility {
+ public:
+  StanceKinematics(const control::mpc::SrbdModel& model, const SwingToConfig& cfg) : model_(model), cfg_(cfg) {}
+  bool reachable(const msg::PoseData& torso, const std::array<msg::Vec3f, msg::kLegs>& contact,
+                 const std::array<msg::Vec3f, msg::kLegs>& normal) const noexcept override;
+  // The sampled pose: position, ZYX Euler angles (yaw on the branch of yaw_hint) and joints, for
+  // foot centres `feet` (world). False when no sample reaches every foot.
+  bool pose(const Eigen::Vector3d& torso_position, const Eigen::Matrix3d& torso_rotation, double yaw_hint,
+            const std::array<Eigen::Vector3d, kLegs>& feet, Eigen::Vector3d& position, Eigen::Vector3d& theta,
+            Eigen::Matrix<double, 12, 1>& q, double extra_margin = 0.0) const noexcept;
+  // Joint angles placing the foot centres at `feet` (world) under the base pose (p, theta), from
+  // `q` (per leg, joint limits clamped). Returns the largest remaining foot error (m).
+  double inverse_kinematics(const Eigen::Vector3d& p, const Eigen::Vector3d& theta,
+                            const std::array<Eigen::Vector3d, kLegs>& feet, Eigen::Matrix<double, 12, 1>& q,
+                            double extra_margin = 0.0) const noexcept;
+
+ private:
+  const control::mpc::SrbdModel& model_;
+  const SwingToConfig& cfg_;
+};
+
 class SwingTrajectoryOptimizer {
  public:
   SwingTrajectoryOptimizer(const control::mpc::SrbdModel& model, const SwingToConfig& cfg);
@@ -231,6 +272,8 @@ class SwingTrajectoryOptimizer {
   const StateMatrix& terminal_weight() const { return Qf_; }
   const control::mpc::SrbdModel& model() const { return model_; }
   const SwingToConfig& config() const { return cfg_; }
+  // The TO's stance kinematics, for the foothold planner (FootholdSearch::set_feasibility).
+  const StanceKinematics& kinematics() const { return kin_; }
 
   // Joint angles placing the foot centres at `feet` (world) under the base pose (p, theta), by
   // Jacobian pseudo-inverse Newton from `q` (per leg, joint limits clamped). Returns the largest
@@ -242,6 +285,7 @@ class SwingTrajectoryOptimizer {
   struct Solver;  // the Ipopt applications (fast and conservative start), created once
   control::mpc::SrbdModel model_;
   SwingToConfig cfg_;
+  StanceKinematics kin_{model_, cfg_};
   StateMatrix Qf_ = StateMatrix::Identity();
   std::unique_ptr<Solver> solver_;
 };

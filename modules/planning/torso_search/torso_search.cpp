@@ -121,7 +121,7 @@ TorsoSearchParams TorsoSearchParams::from_config(const config::Node& root, std::
   robots.expect_only({"go2", "anymal_c"});
   if (!robots.has(robot)) robots.fail("no robot '" + std::string(robot) + "' (expected go2 or anymal_c)");
   const config::Node r = robots.at(robot);
-  r.expect_only({"nominal_torso_height", "hip", "torso_search", "foothold_search"});
+  r.expect_only({"nominal_torso_height", "hip", "torso_search", "foothold_search", "swing_to"});
 
   TorsoSearchParams p;
   const config::Node ts = root.at("torso_search");

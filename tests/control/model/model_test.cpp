@@ -382,6 +382,34 @@ TEST_P(ModelVsMujoco, AgreesOnRandomStates) {
               robot.c_str(), worst_M, worst_h, worst_J, worst_Jdot, worst_com, worst_pose, worst_h_G, worst_tau);
 }
 
+// The drives' reflected inertia (ModelSpec::armature, the robot YAML's sim.armature, which the
+// simulation gives MuJoCo's dof_armature): the WBC's mass matrix has it on the joint diagonal,
+// as MuJoCo's, so the torques it computes move the simulated legs as it planned.
+TEST_P(ModelVsMujoco, ArmatureOnTheJointDiagonalAsMujocos) {
+  const std::string robot = GetParam();
+  ModelSpec spec = spec_for(robot);
+  spec.armature = 0.05;
+  const RigidBodyModel model(spec);
+  const RigidBodyModel bare(spec_for(robot));
+  MujocoOracle mj(robot);
+  for (int k = 0; k < kNumJoints; ++k) mj.m->dof_armature[mj.dof[static_cast<std::size_t>(6 + k)]] = 0.05;
+  auto d = std::make_unique<ModelData>();
+  auto d0 = std::make_unique<ModelData>();
+  Sampler sample(7u);
+  for (int trial = 0; trial < 20; ++trial) {
+    const ConfigVector q = sample.configuration();
+    const VelocityVector v = sample.velocity();
+    model.compute_all(q, v, *d);
+    bare.compute_all(q, v, *d0);
+    mj.set_state(q, v);
+    EXPECT_LE(scaled_error(d->mass_matrix, mj.mass_matrix()), 1e-9);
+    const MassMatrix diff = d->mass_matrix - d0->mass_matrix;
+    const double smallest = diff.bottomRightCorner(kNumJoints, kNumJoints).diagonal().minCoeff();
+    EXPECT_NEAR(smallest, 0.05, 1e-12);
+    EXPECT_NEAR(diff.cwiseAbs().sum(), 0.05 * kNumJoints, 1e-9) << "nothing but the joint diagonal";
+  }
+}
+
 TEST_P(ModelVsMujoco, AgreesWithTheUnmodifiedUrdfAtMujocosImportPrecision) {
   const std::string robot = GetParam();
   const RigidBodyModel model(spec_for(robot));

@@ -157,6 +157,36 @@ TEST(SafetyMonitor, JointVelocityTorqueAndOverrunStreak) {
   EXPECT_EQ(h.mon.count(MonitorCause::kOverrunStreak), 1u);
 }
 
+// With limit_samples, a joint rate (or torque) beyond its limit must last that many snapshots to
+// count: a swing's 9 ms overshoot holds nothing, a 10 ms one is a fault.
+TEST(SafetyMonitor, RateOrTorqueBeyondItsLimitCountsOnlyWhenItLasts) {
+  MonitorConfig c = config();
+  c.limit_samples = 10;
+  for (const int lasting : {9, 10}) {
+    SafetyMonitor mon(c);
+    msg::SensorSnapshot snap;
+    TimeNs t = 0;
+    auto tick = [&](double dq, double tau) {
+      t += kNsPerMs;
+      snap = healthy(t);
+      snap.dq[5] = dq;
+      snap.tau[7] = tau;
+      MonitorInput in;
+      in.now = t;
+      in.snapshot_fresh = true;
+      in.snapshot = &snap;
+      return mon.step(in);
+    };
+    for (int i = 0; i < 10; ++i) tick(0.0, 0.0);
+    for (int i = 0; i < lasting; ++i) tick(40.0, -45.0);
+    for (int i = 0; i < 10; ++i) tick(0.0, 0.0);
+    const std::uint64_t expected = lasting >= 10 ? 1u : 0u;
+    EXPECT_EQ(mon.count(MonitorCause::kJointVelocity), expected) << lasting << " ms";
+    EXPECT_EQ(mon.count(MonitorCause::kJointTorque), expected) << lasting << " ms";
+    EXPECT_EQ(mon.action() == msg::SafetyAction::kNone, lasting < 10) << lasting << " ms";
+  }
+}
+
 TEST(SafetyMonitor, StepDoesNotAllocate) {
   Harness h;
   h.run_healthy(5);

@@ -342,6 +342,25 @@ TEST(BlindFootholds, ClosestPointInAShrunkPolygon) {
   EXPECT_LT(closest_in_polygon(r.boundary, 4, 0.3, Eigen::Vector2d(2.0, 2.0)).norm(), 1e-12);
 }
 
+// A local adjustment only: a foot whose nearest region lies farther than max_snap_distance keeps
+// its heuristic touchdown (an elevation map that has not yet seen the ground under the robot had
+// EM-MPC's feet swing to wherever the camera had looked, and tip the robot at once).
+TEST(BlindFootholds, FarRegionsAreNoFoothold) {
+  auto regions = std::make_unique<msg::PlanarRegions>();
+  regions->regions[0] = rect_region(1.2, 0.0, 0.0, 0.4, 0.4);
+  regions->count = 1;
+  BlindFootholdConfig cfg;
+  cfg.region_margin = 0.03;
+  EXPECT_DOUBLE_EQ(cfg.max_snap_distance, 0.25);
+  RegionSnap s = snap_to_regions(*regions, Eigen::Vector3d(0.9, 0.0, 0.0), cfg);  // 0.13 m from its edge
+  EXPECT_EQ(s.region, 0);
+  s = snap_to_regions(*regions, Eigen::Vector3d(0.3, 0.0, 0.0), cfg);  // 0.73 m away
+  EXPECT_EQ(s.region, -1);
+  EXPECT_EQ(s.point, Eigen::Vector3d(0.3, 0.0, 0.0));
+  cfg.max_snap_distance = 1.0;
+  EXPECT_EQ(snap_to_regions(*regions, Eigen::Vector3d(0.3, 0.0, 0.0), cfg).region, 0);
+}
+
 TEST(BlindFootholds, SnapsToTheNearestRegionAndGivesItsHalfSpaces) {
   auto regions = std::make_unique<msg::PlanarRegions>();
   regions->regions[0] = rect_region(0.0, 0.0, 0.0, 1.0, 1.0);

@@ -188,6 +188,38 @@ TEST_P(WbcOnRobot, CompensatesDriveDampingAndFriction) {
   }
 }
 
+// Joint rate limits are a hard priority-1 inequality: a swing foot told to move at 1.5 m/s, which
+// needs its joints well past 1.5 rad/s, moves them no faster than a 1.5 rad/s limit allows, where the
+// unlimited WBC follows the foot (ANYmal C's knees, limited to 7.5 rad/s, once reached 9 rad/s).
+TEST_P(WbcOnRobot, SwingJointsStayWithinTheirRateLimits) {
+  constexpr double kLimit = 1.5;  // rad/s, for the test (the robots' own are 7.5 and 30)
+  auto run = [&](bool limited) {
+    Rig rig(GetParam());
+    for (int k = 0; k < 300; ++k) rig.tick();
+    rig.read_state();
+    WbcConfig cfg = rig.wbc->config();
+    for (std::size_t j = 0; j < msg::kJoints; ++j) cfg.joint_velocity_limit[j] = limited ? kLimit : 0.0;
+    rig.wbc = std::make_unique<WholeBodyController>(*rig.model, cfg);
+    rig.wbc->step(rig.q, rig.v, rig.ref);
+    const Eigen::Vector3d p0 = rig.wbc->model_data().foot_position[0];
+    const Eigen::Vector3d vel(1.0, 0.0, 1.1);  // m/s, up and forward
+    rig.ref.contact[0] = false;  // LF swings
+    double worst = 0.0;          // largest |dq| of the swing leg
+    for (int k = 0; k < 100; ++k) {
+      rig.ref.foot_position[0] = p0 + 0.001 * k * vel;
+      rig.ref.foot_velocity[0] = vel;
+      rig.ref.foot_acceleration[0].setZero();
+      rig.tick();
+      for (std::size_t j = 0; j < 3; ++j) worst = std::max(worst, std::fabs(rig.snap.dq[j]));
+    }
+    return worst;
+  };
+  const double unlimited = run(false), limited = run(true);
+  std::printf("%s: largest swing joint rate %.2f rad/s unlimited, %.2f with a %.1f rad/s limit\n", GetParam(), unlimited, limited, kLimit);
+  EXPECT_GT(unlimited, 1.3 * kLimit) << "the motion demands more than the limit";
+  EXPECT_LE(limited, 1.05 * kLimit);
+}
+
 INSTANTIATE_TEST_SUITE_P(Robots, WbcOnRobot, ::testing::Values("go2", "anymal_c"));
 
 }  // namespace

@@ -438,6 +438,16 @@ void expect_figures(const Figures& f) {
   EXPECT_GT(f.em.scored, 0u) << f.world;              // the baseline ran on the same frames (reported)
 }
 
+// The paper's finding (Sec. VIII-B, the stepping stones): the elevation map's regions merge
+// neighbouring stones into one surface, where the superpixels keep each stone apart. Measured on
+// the same frames with the same purity code (ramped stones: EM purity 27 %, 11 regions spanning
+// two surfaces; sparse stones: 77 %, 4; superpixels 100 %, none).
+void expect_elevation_map_merges_stones(const Figures& f) {
+  EXPECT_GT(f.em.spanning, 0u) << f.world << ": some elevation-map region spans two stones";
+  EXPECT_LT(f.em.purity, 0.9) << f.world;
+  EXPECT_GT(f.sp.purity, f.em.purity + 0.1) << f.world;
+}
+
 TEST(RegionQualitySim, Stairs) {
   const Figures f = walk("stairs", {0.3, 1.1, 1.9});
   report(f);
@@ -451,12 +461,14 @@ TEST(RegionQualitySim, RampedSteppingStones) {
   // (RegionsConfig::crease_deg) two regions at the landing's corners straddled it (95.4 % and
   // 95.7 % within 2 cm of the landing, the rest of the ramp only).
   expect_figures(f);
+  expect_elevation_map_merges_stones(f);
 }
 
 TEST(RegionQualitySim, SparseSteppingStones) {
   const Figures f = walk("sparse_stepping_stones", {0.4, 1.2, 1.9});
   report(f);
   expect_figures(f);
+  expect_elevation_map_merges_stones(f);
 }
 
 TEST(RegionQualitySim, Flat) {

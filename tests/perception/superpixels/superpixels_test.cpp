@@ -157,6 +157,40 @@ TEST(SuperpixelsPreprocessing, DefaultGroundOnlyNearTheStart) {
   EXPECT_EQ(sp.state()[static_cast<std::size_t>(128 * kW + far_u)], FloorPixel::kNoPoint);
 }
 
+// The start floor from the start stance (the stack's way): the plane under the feet, over the
+// whole stance whatever the camera sees. ANYmal C's camera, 0.6 m up and 0.38 m ahead of the base,
+// cannot see its front feet; the Go2-sized default (0.337 m under the camera, 0.5 m around it)
+// put a floor 0.26 m above ANYmal's and left its hind feet outside it.
+TEST(SuperpixelsPreprocessing, StartFloorFromTheStanceCoversTheFeetAtTheirHeight) {
+  msg::BaseState st;
+  st.world_T_base.translation = {0.0, 0.0, 0.578};
+  const double fx[4] = {0.396, 0.396, -0.396, -0.396}, fy[4] = {0.301, -0.301, 0.301, -0.301};
+  for (std::size_t i = 0; i < 4; ++i) st.foot_position[i] = {fx[i], fy[i], 0.03};  // foot centres, r = 0.03
+  const StartFloor sf = start_floor(st, 0.03, 0.25);
+  EXPECT_NEAR(sf.height, 0.0, 1e-12);
+  EXPECT_NEAR(sf.radius, std::hypot(0.396, 0.301) + 0.25, 1e-12);
+  EXPECT_EQ(sf.x, 0.0);
+  // An egocan 0.6 m up, 0.38 m ahead of the base: the hind feet lie 0.78 m behind it.
+  auto f = blank(0.6);
+  f->world_T_egocan.translation = {0.38, 0.0, 0.6};
+  SuperpixelsConfig cfg;
+  Superpixels sp(cfg);
+  sp.set_default_ground(sf);
+  ASSERT_TRUE(sp.has_default_ground());
+  sp.update(*f);
+  // World (x, y) -> pixel of the floor image (E: x right, z forward; the camera faces +x).
+  auto pixel = [&](double wx, double wy) {
+    const double ex = -wy, ez = wx - 0.38, ay = 0.6;
+    return static_cast<std::size_t>(static_cast<int>(kF * ez / ay + 128) * kW + static_cast<int>(kF * ex / ay + 128));
+  };
+  for (std::size_t i = 0; i < 4; ++i) {
+    const std::size_t px = pixel(fx[i], fy[i]);
+    ASSERT_EQ(sp.state()[px], FloorPixel::kDefaultGround) << "foot " << i;
+    EXPECT_NEAR(sp.point(px).y(), 0.6, 1e-4) << "the floor under the feet, not the Go2's 0.337 m";
+  }
+  EXPECT_EQ(sp.state()[pixel(1.3, 0.0)], FloorPixel::kNoPoint) << "beyond the stance plus the margin";
+}
+
 TEST(SuperpixelsSlic, FlatFloorGivesAGridOfKDesClustersOnThePlane) {
   auto f = flat_floor(0.337f);
   SuperpixelsConfig cfg;

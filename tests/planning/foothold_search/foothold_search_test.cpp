@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <memory>
@@ -54,7 +55,7 @@ TEST(FootholdSearchConfig, ReadsBothRobotsAsConfigured) {
   EXPECT_DOUBLE_EQ(g.stance.max_width_error, 0.5);
   EXPECT_DOUBLE_EQ(g.reach.semi_axes[0], 0.2);
   EXPECT_DOUBLE_EQ(g.reach.exponents[2], 5.0);
-  EXPECT_DOUBLE_EQ(g.reach.centre[2], -0.275);
+  EXPECT_DOUBLE_EQ(g.reach.centre[2], -0.325);  // ours: centred on the stance's ground (planning.yaml)
   EXPECT_DOUBLE_EQ(g.hip[0], 0.1934);
   EXPECT_EQ(g.gait, Gait::kStandingTrot);
   EXPECT_FALSE(g.acyclic);
@@ -62,7 +63,7 @@ TEST(FootholdSearchConfig, ReadsBothRobotsAsConfigured) {
   EXPECT_DOUBLE_EQ(a.reach.semi_axes[0], 0.35);
   EXPECT_DOUBLE_EQ(a.reach.exponents[0], 2.0);
   EXPECT_DOUBLE_EQ(a.reach.centre[0], 0.375);
-  EXPECT_DOUBLE_EQ(a.reach.centre[2], -0.40);
+  EXPECT_DOUBLE_EQ(a.reach.centre[2], -0.578);  // ours: centred on the ground under the nominal torso (planning.yaml)
   EXPECT_DOUBLE_EQ(a.hip[1], 0.104);
 }
 
@@ -77,7 +78,7 @@ TEST(FootholdSearchConfig, BadFilesNameTheKey) {
   EXPECT_NE(e.find("foothold_search.gait"), std::string::npos) << e;
   e = load_error(replace(text, "max_swing_distance: 0.25", "max_swing_distance: -1"));
   EXPECT_NE(e.find("robots.go2.foothold_search.max_swing_distance"), std::string::npos) << e;
-  e = load_error(replace(text, "semi_axes: [0.200, 0.150, 0.150]", "semi_axes: [0.2, 0.15]"));
+  e = load_error(replace(text, "semi_axes: [0.200, 0.150, 0.220]", "semi_axes: [0.2, 0.15]"));
   EXPECT_NE(e.find("semi_axes"), std::string::npos) << e;
   e = load_error(text, "spot");
   EXPECT_NE(e.find("no robot 'spot'"), std::string::npos) << e;
@@ -196,6 +197,7 @@ TEST(FootholdSearch, CostEqualsExhaustiveSearchOnSmallInstances) {
     const int max_t = p.acyclic ? 3 : 4;
     const check::OracleResult o = check::exhaustive(*inst.regions, p, inst.req, max_t);
     const bool astar_found = plan.status == msg::PlanStatus::kReachedGoal;
+    const double optimum = search.stats().plan_cost;
     ASSERT_NE(plan.status, msg::PlanStatus::kPartial) << "seed " << seed << ": budgets are unbounded";
     if (astar_found) {
       EXPECT_NEAR(rep.cost, search.stats().plan_cost, 1e-9) << "seed " << seed;
@@ -218,9 +220,9 @@ TEST(FootholdSearch, CostEqualsExhaustiveSearchOnSmallInstances) {
     weighted.plan(*inst.regions, inst.req, plan);
     ASSERT_EQ(check::check_plan(*inst.regions, p, inst.req, plan).error, "") << "seed " << seed;
     EXPECT_EQ(plan.status == msg::PlanStatus::kReachedGoal, astar_found) << "seed " << seed;
-    if (astar_found && std::isfinite(o.cost)) {
-      EXPECT_LE(weighted.stats().plan_cost, configured_weight * o.cost + 1e-9) << "seed " << seed;
-      EXPECT_GE(weighted.stats().plan_cost, o.cost - 1e-9) << "seed " << seed;
+    if (astar_found) {  // against A*'s optimum (the oracle's covers only plans of up to max_t transitions)
+      EXPECT_LE(weighted.stats().plan_cost, configured_weight * optimum + 1e-9) << "seed " << seed;
+      EXPECT_GE(weighted.stats().plan_cost, optimum - 1e-9) << "seed " << seed;
     }
   }
   std::printf("oracle: %d of 45 feasible, %d compared, %d with >= 3 transitions\n", feasible, compared, long_plans);
@@ -320,11 +322,13 @@ TEST(FootholdSearch, ReachesALocalGoalOnFlatGroundInEveryGait) {
     Flat f;
     f.p.gait = mode == 1 ? Gait::kTrot : mode == 2 ? Gait::kStaticWalk : Gait::kStandingTrot;
     f.p.acyclic = mode == 3;
-    f.p.max_expansions = 20000;
+    f.p.max_expansions = 100000;  // a capability test: the static walk takes four times the transitions
+    f.p.max_nodes = 400000;
     FootholdSearch s(f.p);
     msg::FootholdPlan plan;
     s.plan(f.sc->regions, f.req, plan);
-    EXPECT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << "mode " << mode << ": " << describe(s.stats().outcome);
+    EXPECT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << "mode " << mode << ": " << describe(s.stats().outcome)
+                                                          << " after " << s.stats().expansions << " expansions";
     const check::Report rep = check::check_plan(f.sc->regions, f.p, f.req, plan);
     EXPECT_EQ(rep.error, "") << "mode " << mode;
     EXPECT_LE(rep.goal_distance, f.p.goal_tolerance);
@@ -413,12 +417,99 @@ TEST(FootholdSearch, NonSteppableRegionsAreNeverUsed) {
     const double x = r.world_T_region.translation[0], y = r.world_T_region.translation[1];
     if (x > 0.35 && x < 0.55 && std::abs(y) < 0.25) r.label = msg::Steppability::kNonPassable;
   }
-  f.p.max_expansions = 50000;
+  f.p.max_expansions = 400000;
+  f.p.max_nodes = 400000;  // a sideways detour through a lane: a wide search
   FootholdSearch s(f.p);
   msg::FootholdPlan plan;
   s.plan(f.sc->regions, f.req, plan);
   ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
   EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");  // checks labels
+}
+
+// One feasibility model with the swing TO: a touchdown region whose pose lies closer to its
+// boundary than min_clearance (the TO's margin) is never planned on.
+TEST(FootholdSearch, RegionsTooSmallForTheClearanceAreNeverUsed) {
+  auto narrow_band = [](Flat& f) {
+    std::vector<std::uint32_t> ids;
+    for (std::uint32_t i = 0; i < f.sc->regions.count; ++i) {
+      auto& r = f.sc->regions.regions[i];
+      const double x = r.world_T_region.translation[0], y = r.world_T_region.translation[1];
+      if (x > 0.35 && x < 0.45 && std::abs(y) < 0.3) {
+        for (std::size_t v = 0; v < r.n_vertices; ++v) r.boundary[v][0] *= 0.4;  // 0.1 m -> 0.04 m deep
+        ids.push_back(r.id);
+      }
+    }
+    return ids;
+  };
+  auto touchdowns_on = [](const msg::FootholdPlan& plan, const std::vector<std::uint32_t>& ids) {
+    int n = 0;
+    for (std::uint32_t k = 1; k < plan.count; ++k) {
+      for (std::size_t leg = 0; leg < 4; ++leg) {
+        if (std::find(ids.begin(), ids.end(), plan.stances[k].region[leg]) != ids.end()) ++n;
+      }
+    }
+    return n;
+  };
+  for (const double clearance : {0.0, 0.03}) {
+    Flat f;
+    const auto ids = narrow_band(f);
+    ASSERT_GE(ids.size(), 5u);
+    f.p.min_clearance = clearance;
+    f.p.max_expansions = 50000;
+    FootholdSearch s(f.p);
+    msg::FootholdPlan plan;
+    s.plan(f.sc->regions, f.req, plan);
+    ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
+    EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");  // checks the clearance
+    if (clearance > 0.0) {
+      EXPECT_EQ(touchdowns_on(plan, ids), 0);
+      EXPECT_GT(s.stats().rejected_clearance, 0u);
+    } else {
+      EXPECT_GT(touchdowns_on(plan, ids), 0) << "the band lies across the straight line: without the margin it is used";
+    }
+  }
+}
+
+// The stance and yaw costs (ours) keep the plan's stances near the ideal stance and its heading
+// steady, where the paper's torso distance alone lets equal-cost shapes wander.
+TEST(FootholdSearch, StanceAndYawCostsKeepTheStanceNearTheIdealOne) {
+  auto worst = [](const FootholdSearchParams& p, const msg::PlanarRegions& r, const msg::FootholdPlan& plan,
+                  double& dev, double& yaw) {
+    dev = 0.0;
+    yaw = 0.0;
+    for (std::uint32_t k = 1; k < plan.count; ++k) {
+      check::Torso t;
+      ASSERT_TRUE(check::nominal_torso(r, plan.stances[k], p.nominal_torso_height, t));
+      for (std::size_t leg = 0; leg < 4; ++leg) {
+        const Eigen::Vector3d d = Eigen::Vector3d(plan.stances[k].foot[leg][0], plan.stances[k].foot[leg][1],
+                                                  plan.stances[k].foot[leg][2]) - t.p;
+        const double iy = (leg % 2 == 0 ? 0.5 : -0.5) * p.stance.width;
+        dev = std::max(dev, std::abs(t.y.dot(d) - iy));
+      }
+      yaw = std::max(yaw, std::abs(std::atan2(t.x.y(), t.x.x())));
+    }
+  };
+  double dev_paper = 0, yaw_paper = 0, dev_ours = 0, yaw_ours = 0;
+  for (const bool ours : {false, true}) {
+    Flat f;
+    if (!ours) f.p.stance_cost = f.p.yaw_cost = f.p.sync_cost = 0.0;
+    ASSERT_GT(go2().stance_cost, 0.0);
+    ASSERT_GT(go2().yaw_cost, 0.0);
+    f.p.max_expansions = 50000;
+    FootholdSearch s(f.p);
+    msg::FootholdPlan plan;
+    s.plan(f.sc->regions, f.req, plan);
+    ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
+    const check::Report rep = check::check_plan(f.sc->regions, f.p, f.req, plan);
+    ASSERT_EQ(rep.error, "");
+    EXPECT_NEAR(rep.cost, s.stats().plan_cost, 1e-9);  // the checker's independent edge weight
+    worst(f.p, f.sc->regions, plan, ours ? dev_ours : dev_paper, ours ? yaw_ours : yaw_paper);
+  }
+  std::printf("largest sideways foot offset from the ideal stance: %.3f m (paper's weight) -> %.3f m (ours); heading %.3f -> %.3f rad\n",
+              dev_paper, dev_ours, yaw_paper, yaw_ours);
+  EXPECT_LT(dev_ours, dev_paper);
+  EXPECT_LE(dev_ours, 0.06);  // tiles of 0.1 m: a foot lands on a tile next to its ideal place
+  EXPECT_LE(yaw_ours, 0.15);
 }
 
 TEST(FootholdSearch, StepUsesTheBaseStateAndTheTorsoPath) {
@@ -437,7 +528,7 @@ TEST(FootholdSearch, StepUsesTheBaseStateAndTheTorsoPath) {
   const msg::Stance st = s.start_stance(f.sc->regions, state);
   for (std::size_t leg = 0; leg < 4; ++leg) {
     EXPECT_EQ(st.region[leg], f.sc->start.region[leg]);
-    EXPECT_EQ(st.foot[leg], state.foot_position[leg]);  // the measured position is kept
+    EXPECT_EQ(st.foot[leg], state.foot_position[leg]);  // the measured position is kept (foot radius 0)
   }
   msg::TorsoPath torso;
   torso.valid = true;
@@ -459,6 +550,22 @@ TEST(FootholdSearch, StepUsesTheBaseStateAndTheTorsoPath) {
   torso.valid = true;
   EXPECT_EQ(s.step(f.sc->regions, state, torso).count, 0u);
   EXPECT_EQ(s.stats().outcome, FootholdOutcome::kBadStart);
+
+  // Measured feet are sphere centres; footholds are contact points: with the robot's foot radius
+  // the start stance lies on the regions, as every planned foothold does (a start stance 3 cm
+  // high put the swing TO's stance legs 3 cm above the real feet, and its IK out of reach).
+  FootholdSearchParams pr = f.p;
+  pr.foot_radius = 0.03;
+  FootholdSearch sr(pr);
+  msg::BaseState lifted = state;
+  lifted.valid = true;
+  for (std::size_t leg = 0; leg < 4; ++leg) lifted.foot_position[leg][2] += 0.03;
+  const msg::Stance sc = sr.start_stance(f.sc->regions, lifted);
+  for (std::size_t leg = 0; leg < 4; ++leg) {
+    EXPECT_EQ(sc.region[leg], f.sc->start.region[leg]);
+    EXPECT_NEAR(sc.foot[leg][2], state.foot_position[leg][2], 1e-12) << "contact point on the region";
+    EXPECT_EQ(sc.foot[leg][0], state.foot_position[leg][0]);
+  }
 }
 
 TEST(FootholdSearch, SwitchingGaitAndAcyclicAtRunTime) {

@@ -92,6 +92,43 @@ bool stable(const FootholdSearchParams& p, const msg::Stance& s, const Torso& t)
          ok(l_left, p.stance.length, p.stance.max_length_error) && ok(l_right, p.stance.length, p.stance.max_length_error);
 }
 
+double edge_cost(const FootholdSearchParams& p, const Torso& ta, const Torso& tb, const msg::Stance& a, const msg::Stance& b) {
+  double c = (tb.p - ta.p).norm() + p.step_cost;
+  // Ideal lateral place of foot i: +-w/2 across the torso frame, left positive.
+  for (std::size_t leg = 0; leg < 4; ++leg) {
+    const double iy = (leg % 2 == 0 ? 0.5 : -0.5) * p.stance.width;
+    c += p.stance_cost * std::abs(tb.y.dot(v3(b.foot[leg]) - tb.p) - iy);
+  }
+  // Two feet moved: the difference of their steps.
+  std::vector<std::size_t> moved;
+  for (std::size_t leg = 0; leg < 4; ++leg) {
+    if (!same_foot(a, b, leg)) moved.push_back(leg);
+  }
+  if (moved.size() == 2) {
+    const Eigen::Vector3d d = (v3(b.foot[moved[0]]) - v3(a.foot[moved[0]])) - (v3(b.foot[moved[1]]) - v3(a.foot[moved[1]]));
+    c += p.sync_cost * d.head<2>().norm();
+  }
+  // Heading change: the angle between the x axes' horizontal directions.
+  const Eigen::Vector2d ha = ta.x.head<2>().normalized(), hb = tb.x.head<2>().normalized();
+  c += p.yaw_cost * std::acos(std::clamp(ha.dot(hb), -1.0, 1.0));
+  return c;
+}
+
+double pose_clearance(const msg::PlanarRegion& g) {
+  // The pose is the origin of the region's frame; boundary counter-clockwise in that frame.
+  double best = std::numeric_limits<double>::infinity();
+  const std::size_t n = g.n_vertices;
+  if (n < 3) return -best;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d a(g.boundary[i][0], g.boundary[i][1]), b(g.boundary[(i + 1) % n][0], g.boundary[(i + 1) % n][1]);
+    const Eigen::Vector2d e = b - a;
+    if (e.norm() < 1e-12) continue;
+    const Eigen::Vector2d inward(-e.y(), e.x());
+    best = std::min(best, inward.normalized().dot(-a));
+  }
+  return best;
+}
+
 std::vector<unsigned> gait_sets(Gait gait, bool acyclic) {
   const unsigned lf = 1, rf = 2, lh = 4, rh = 8;
   if (acyclic) return {lf | rh, rf | lh, lf, rf, lh, rh};
@@ -126,6 +163,7 @@ const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchPa
       return "a foothold is not its region's pose";
     }
     if (b.region[leg] == a.region[leg]) return "a swing foot lands on the region it lifted off";
+    if (p.min_clearance > 0.0 && pose_clearance(*g) < p.min_clearance - kTol) return "a touchdown region is too small for the margin";
     for (std::size_t o = 0; o < 4; ++o) {
       if (o != leg && b.region[o] != msg::kNoRegion && b.region[o] == b.region[leg]) {
         return "two feet share a region";
@@ -183,7 +221,7 @@ Report check_sequence(const msg::PlanarRegions& r, const FootholdSearchParams& p
     }
     Torso t;
     nominal_torso(r, seq[k], p.nominal_torso_height, t);
-    rep.cost += (t.p - prev.p).norm() + p.step_cost;
+    rep.cost += edge_cost(p, prev, t, seq[k - 1], seq[k]);
     rep.goal_distance = (t.p - gp).norm();
     prev = t;
     (void)sets;
@@ -249,7 +287,7 @@ Report check_plan(const msg::PlanarRegions& r, const FootholdSearchParams& p, co
       rep.error = "transition " + std::to_string(k) + ": " + e;
       return rep;
     }
-    rep.cost += (t.p - prev.p).norm() + p.step_cost;
+    rep.cost += edge_cost(p, prev, t, a, b);
     dist.push_back((t.p - gp).norm());
     prev = t;
   }
@@ -307,7 +345,7 @@ OracleResult exhaustive(const msg::PlanarRegions& r, const FootholdSearchParams&
               if (transition_error(r, p, a, b, w, nullptr) != nullptr) return;
               Torso tb;
               nominal_torso(r, b, p.nominal_torso_height, tb);
-              dfs(b, tb, next, g + (tb.p - ta.p).norm() + p.step_cost, depth + 1);
+              dfs(b, tb, next, g + edge_cost(p, ta, tb, a, b), depth + 1);
               return;
             }
             for (const msg::PlanarRegion* reg : steppable) {

@@ -25,6 +25,12 @@ bool nominal_torso(const msg::PlanarRegions& r, const msg::Stance& s, double hei
 // eq. superquadrics for leg (LF, RF, LH, RH), p in the torso frame.
 bool in_superquadric(const FootholdSearchParams& p, std::size_t leg, const Eigen::Vector3d& local);
 bool stable(const FootholdSearchParams& p, const msg::Stance& s, const Torso& t);
+// The weight of the edge a -> b (torsos ta, tb): the nominal torso distance, the step cost, the
+// stance cost (the feet of b sideways off the ideal stance in tb's frame), the sync cost (two
+// swing feet stepping differently) and the yaw cost.
+double edge_cost(const FootholdSearchParams& p, const Torso& ta, const Torso& tb, const msg::Stance& a, const msg::Stance& b);
+// Distance of the region's pose inside its boundary (negative outside).
+double pose_clearance(const msg::PlanarRegion& g);
 // The gait's swing sets as leg masks (bit i = leg i), in cycle order; acyclic: the allowed sets.
 std::vector<unsigned> gait_sets(Gait gait, bool acyclic);
 
@@ -34,7 +40,7 @@ std::string check_transition(const msg::PlanarRegions& r, const FootholdSearchPa
 
 struct Report {
   std::string error;  // empty: every constraint holds at every step
-  double cost = 0;    // sum of nominal torso distances + step_cost per transition
+  double cost = 0;    // sum of edge_cost() over the transitions
   double goal_distance = 0;
   int first_phase = -1;
 };

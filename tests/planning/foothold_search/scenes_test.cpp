@@ -128,11 +128,15 @@ struct Params {
   FootholdSearchParams feet;
 };
 // The configured parameters, without the wall clock (tests must not depend on machine speed).
+// The configured planners with a generous search budget: these scenes test what the planner can
+// find, not what it finds in one 50 ms release (the loop re-plans and walks on partial plans).
 Params params_for(const std::string& robot) {
   const std::string cfg = scenes::planning_config_path();
   Params p{TorsoSearchParams::load(cfg, robot), FootholdSearchParams::load(cfg, robot)};
   p.torso.max_time_ms = 0;
   p.feet.max_time_ms = 0;
+  p.feet.max_expansions = 100000;
+  p.feet.max_nodes = 400000;
   return p;
 }
 
@@ -351,6 +355,7 @@ TEST(PlanningScenes, ParallelBeamsTurnAnymalSidewaysAndStrafe) {
 
   const Walk w = walk(*sc, p.torso, p.feet, 8);
   print_walk(w);
+  write_walk_views(*sc, w, p.feet);  // before the checks: a failing walk is the one to look at
   ASSERT_TRUE(w.reached) << w.error;
   auto on_beam = [&](const msg::Stance& s) {
     for (const auto& f : s.foot) {
@@ -373,7 +378,6 @@ TEST(PlanningScenes, ParallelBeamsTurnAnymalSidewaysAndStrafe) {
       EXPECT_LT(std::abs(std::cos(yaw_of(s.torso))), 0.55) << "turned (at least 57 deg) over the beams";
     }
   }
-  write_walk_views(*sc, w, p.feet);
 }
 
 TEST(PlanningScenes, ViewIsAPngWithEveryLegColour) {

@@ -3,6 +3,6 @@
 # differences; failures reported with Ipopt's status.
 quadpips_test(NAME planning_swing_to_test
   SOURCES swing_to_test.cpp
-  DEPS quadpips_planning_swing_to
+  DEPS quadpips_planning_swing_to quadpips_planning_foothold_search
   LABELS swing_to planning
   TIMEOUT 300)

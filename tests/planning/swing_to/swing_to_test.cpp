@@ -13,6 +13,7 @@
 #include <random>
 #include <vector>
 
+#include "planning/foothold_search/foothold_search.hpp"
 #include "planning/swing_to/swing_to.hpp"
 #include "tests/control/mpc/mpc_fixture.hpp"
 #include "tests/planning/swing_to/plans.hpp"
@@ -347,6 +348,90 @@ TEST(SwingToTerminal, TerminalWeightIsTheRiccatiFixedPoint) {
   Eigen::SelfAdjointEigenSolver<StateMatrix> es(P);
   EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
   for (int j = 0; j < kNx; ++j) EXPECT_GE(P(j, j), cfg.horizon / kKnots * cfg.Q[uz(j)] * (1 - 1e-9));
+}
+
+// One feasibility model: the foothold planner with the TO's StanceKinematics proposes only
+// stances the TO's own setup accepts. A checkerboard of tiles 0.18 m up and down (inside ANYmal
+// C's superquadric, whose c is 0.2 m) offers stances the superquadric admits and the IK does not.
+TEST(StanceKinematics, PlannerWithTheTosKinematicsPlansOnlyReachableStances) {
+  Robot r("anymal_c");
+  SwingToConfig cfg;
+  SwingTrajectoryOptimizer to(r.srbd, cfg);
+  auto regions = std::make_unique<msg::PlanarRegions>();
+  msg::Stance start;
+  const double half_l = 0.396, half_w = 0.301;
+  for (int i = 0; i < 18; ++i) {
+    for (int j = 0; j < 8; ++j) {
+      const double x = -0.6 + 0.15 * i, y = -0.525 + 0.15 * j;
+      // The start stance's tiles at height 0.
+      bool under_foot = false;
+      for (int leg = 0; leg < 4; ++leg) {
+        const double fx = (leg < 2 ? 1 : -1) * half_l, fy = (leg % 2 == 0 ? 1 : -1) * half_w;
+        under_foot = under_foot || (std::abs(fx - x) < 0.075 && std::abs(fy - y) < 0.075);
+      }
+      msg::PlanarRegion& g = regions->regions[regions->count];
+      g = msg::PlanarRegion{};
+      g.id = 100 + regions->count;
+      g.world_T_region.rotation = {1, 0, 0, 0};
+      g.world_T_region.translation = {x, y, under_foot ? 0.0 : ((i + j) % 2 == 0 ? 0.18 : -0.18)};
+      g.normal = {0, 0, 1};
+      g.n_vertices = 4;
+      g.boundary[0] = {-0.075, -0.075};
+      g.boundary[1] = {0.075, -0.075};
+      g.boundary[2] = {0.075, 0.075};
+      g.boundary[3] = {-0.075, 0.075};
+      g.area = 0.0225;
+      g.label = msg::Steppability::kSteppable;
+      ++regions->count;
+    }
+  }
+  for (int leg = 0; leg < 4; ++leg) {
+    const double fx = (leg < 2 ? 1 : -1) * half_l, fy = (leg % 2 == 0 ? 1 : -1) * half_w;
+    double best = 1e9;
+    for (std::uint32_t k = 0; k < regions->count; ++k) {
+      const auto& t = regions->regions[k].world_T_region.translation;
+      const double d = std::hypot(t[0] - fx, t[1] - fy);
+      if (d < best) {
+        best = d;
+        start.foot[uz(leg)] = t;
+        start.region[uz(leg)] = regions->regions[k].id;
+      }
+    }
+    start.in_contact[uz(leg)] = true;
+  }
+  FootholdSearchParams p = FootholdSearchParams::load(control::mpc::testing::source_path("config/planning.yaml"), "anymal_c");
+  p.max_time_ms = 0;
+  p.stance_cost = p.yaw_cost = p.sync_cost = 0.0;  // the paper's weight: feasibility alone decides
+  FootholdRequest req;
+  req.start = start;
+  req.local_goal.translation = {1.2, 0.0, 0.578};
+  req.local_goal.rotation = {1, 0, 0, 0};
+  for (const bool shared : {false, true}) {
+    FootholdSearch search(p);
+    if (shared) search.set_feasibility(&to.kinematics());
+    msg::FootholdPlan plan;
+    search.plan(*regions, req, plan);
+    ASSERT_GE(plan.count, 3u) << shared;
+    int refused = 0;
+    for (std::uint32_t i = 0; i + 1 < plan.count; ++i) {
+      TransitionProblem tp;
+      SolveStatus status;
+      std::string why;
+      if (!to.setup(plan, i, *regions, tp, status, why)) {
+        EXPECT_EQ(status, SolveStatus::kInfeasibleStance) << why;
+        ++refused;
+      }
+    }
+    std::printf("%s: %u stances, %d refused by the TO's setup, %llu rejected by the shared check\n",
+                shared ? "shared model" : "superquadrics alone", plan.count, refused,
+                static_cast<unsigned long long>(search.stats().rejected_kinematics));
+    if (shared) {
+      EXPECT_EQ(refused, 0);
+      EXPECT_GT(search.stats().rejected_kinematics, 0u);
+    } else {
+      EXPECT_GT(refused, 0) << "the scene must hold stances the superquadric admits and the IK does not";
+    }
+  }
 }
 
 }  // namespace

@@ -61,7 +61,7 @@ TEST(TorsoSearchConfig, ReadsTheAuthorsNumbers) {
   EXPECT_DOUBLE_EQ(p.nominal_torso_height, 0.325);
   EXPECT_GT(p.max_time_ms, 0.0);
   const TorsoSearchParams a = TorsoSearchParams::load(scenes::planning_config_path(), "anymal_c");
-  EXPECT_DOUBLE_EQ(a.nominal_torso_height, 0.55);
+  EXPECT_DOUBLE_EQ(a.nominal_torso_height, 0.578);  // the robot YAML's nominal base height
 
   std::ifstream f(scenes::planning_config_path());
   std::stringstream s;
