@@ -1,4 +1,4 @@
-// quadpips: the one onboard binary. Subcommands: run, bench, replay, timing, version (and the
+// quadpips: the one onboard binary. Subcommands: run, eval, bench, replay, timing, version (and the
 // areas' tools). `quadpips <subcommand> --help` documents each.
 #include <cstdio>
 #include <cstring>
@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   quadpips::cli::add_run(app, exit_code);
   app.add_subcommand("bench", quadpips::cli::bench_help());  // parsed above; listed for --help
+  quadpips::cli::add_eval(app, exit_code);
   quadpips::cli::add_replay(app, exit_code);
   quadpips::cli::add_timing(app, exit_code);
   quadpips::cli::add_version(app, exit_code);

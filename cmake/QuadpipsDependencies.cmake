@@ -20,6 +20,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs dnn rgbd)
 find_package(urdfdom REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # reports and the benchmark's results (header-only)
 
 # Ipopt and MuJoCo ship pkg-config files / plain libraries in Debian 12.
 # Ipopt stays shared even under QUADPIPS_STATIC: Debian's libipopt.a and MUMPS archives need

@@ -26,7 +26,7 @@ host_pkgs=(
   liburdfdom-dev libsocketcan-dev libfastrtps-dev libfastcdr-dev fastddsgen
   cyclonedds-dev cyclonedds-tools libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev
-  python3-torch python3-onnx python3-opencv python3-numpy
+  python3-torch python3-onnx python3-opencv python3-numpy nlohmann-json3-dev parallel
 )
 # The aarch64 cross build: the cross compiler and qemu on the host, and the target libraries in a
 # sysroot of their own. Debian's arm64 -dev packages are not co-installable with the amd64 ones
@@ -36,7 +36,7 @@ arm64_host_pkgs=(g++-aarch64-linux-gnu qemu-user-static mmdebstrap)
 arm64_sysroot_pkgs=(
   libc6-dev libstdc++-12-dev libeigen3-dev libopencv-dev libopencv-contrib-dev
   coinor-libipopt-dev liburdfdom-dev libsocketcan-dev libfastrtps-dev libfastcdr-dev
-  libyaml-cpp-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev
+  libyaml-cpp-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev nlohmann-json3-dev
 )
 SYSROOT="${QUADPIPS_SYSROOT:-/opt/quadpips/sysroot-arm64}"
 

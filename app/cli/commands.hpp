@@ -10,6 +10,7 @@ inline constexpr int kNotBuilt = 2;
 
 void add_run(CLI::App& app, int& exit_code);
 void add_replay(CLI::App& app, int& exit_code);
+void add_eval(CLI::App& app, int& exit_code);
 void add_timing(CLI::App& app, int& exit_code);
 void add_version(CLI::App& app, int& exit_code);
 void add_area_commands(CLI::App& app, int& exit_code);  // sim, egocan, ... (area_cmds.cpp)

@@ -21,10 +21,15 @@ void add_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--duration", *duration, "override executive.duration (s)");
   cmd->add_option("--report-dir", *report_dir, "override report_dir");
   cmd->add_option("--expect", *expect, "exit 1 unless the trial outcome is this (success, timeout, ...)");
+  auto ov = std::make_shared<StackOverrides>();
+  cmd->add_option("--robot", ov->robot, "override robot: a name (config/robots/<name>.yaml beside the stack file) or a path");
+  cmd->add_option("--world", ov->world, "override world: a name (worlds/<robot>/<name>.yaml beside the stack file) or a path");
+  cmd->add_option("--method", ov->method, "override method: quadpips | smpc | emmpc (config/README.md)");
+  cmd->add_option("--seed", ov->seed, "override seed (>= 0): sensor noise and start jitter")->check(CLI::NonNegativeNumber);
   cmd->callback([=, &exit_code] {
     StackConfig sc;
     try {
-      sc = load_stack_config(*config);
+      sc = load_stack_config(*config, *ov);
     } catch (const quadpips::config::ConfigError& e) {
       std::fprintf(stderr, "quadpips run: %s\n", e.what());
       exit_code = 1;

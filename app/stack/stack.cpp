@@ -1,6 +1,9 @@
 #include "stack/stack.hpp"
+#include "stack/channels.hpp"
+#include "tasks/elevation_map_task.hpp"
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -63,28 +66,6 @@ using exec::Task;
 using exec::TaskContext;
 
 double yaw_of(const msg::BaseState& s) { return math::yaw_of(msg::to_pose(s.world_T_base).rotation); }
-
-// Every channel between tasks of the wired stack.
-struct Channels {
-  LetChannel<msg::SensorSnapshot> snapshot;
-  LetChannel<msg::GroundTruth> ground_truth;
-  LetChannel<msg::BaseState> base_state;
-  LetChannel<msg::SafetyStatus> safety;
-  LetChannel<msg::JointCommand> safe_command;
-  LetChannel<msg::JointCommand> joint_command;
-  LetChannel<msg::DepthFrame> depth_frame;
-  LetChannel<msg::EgocanFloor> egocan_floor;
-  LetChannel<msg::StepLabels> step_labels;  // refs into the steppability task's StepLabelFrame pool
-  LetChannel<msg::PlanarRegions> planar_regions;
-  LetChannel<msg::GoalCommand> goal;
-  LetChannel<msg::TorsoPath> torso_path;
-  LetChannel<msg::FootholdPlan> foothold_plan;
-  LetChannel<msg::PlanarRegions> plan_regions;  // the regions foothold_plan was made on (its ids)
-  LetChannel<msg::ReferenceTrajectory> reference;
-  LetChannel<msg::ReplanRequest> replan;
-  LetChannel<msg::MpcSolution> mpc_solution;
-  LetChannel<msg::ControlStatus> control_status;
-};
 
 struct HalReadTask final : Task {
   hal::Hal& hal;
@@ -242,9 +223,9 @@ struct MpcTask final : Task {
   std::uint64_t references = 0, late_references = 0;
   TimeNs max_lateness = 0;
   control::ContactSequence sequence{};
-  MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::Gait& g,
-          double v, bool use_regions, bool use_reference)
-      : ch(c), mpc(m, r, control::mpc::MpcConfig{}), gait_spec(g), gait(g, 0.0), speed(v), on_regions(use_regions),
+  MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::mpc::MpcConfig& mc,
+          const control::Gait& g, double v, bool use_regions, bool use_reference)
+      : ch(c), mpc(m, r, mc), gait_spec(g), gait(g, 0.0), speed(v), on_regions(use_regions),
         follow_reference(use_reference) {}
 
   void stand_from(double t) {
@@ -480,13 +461,22 @@ struct RegionsTask final : Task {
   FramePool<msg::EgocanFloorImage>& floor_pool;
   perception::Superpixels superpixels;
   perception::ConvexRegions convex;
+  double foot_radius;
+  double ground_margin;
   msg::EgocanFloor floor{};
   msg::PlanarRegions regions{};
+  msg::BaseState state{};
   TimeNs last = -1;
-  RegionsTask(Channels& c, FramePool<msg::EgocanFloorImage>& pool, const perception::RegionSettings& s)
-      : ch(c), floor_pool(pool), superpixels(s.superpixels), convex(s.regions) {}
+  RegionsTask(Channels& c, FramePool<msg::EgocanFloorImage>& pool, const perception::RegionSettings& s, double foot_r)
+      : ch(c), floor_pool(pool), superpixels(s.superpixels), convex(s.regions), foot_radius(foot_r),
+        ground_margin(s.superpixels.default_ground_margin) {}
   void step(const TaskContext& c) override {
     if (ch.egocan_floor.read(c.read, floor) == kNoLabel || floor.t_sample == last) return;
+    // The start floor is the one under the stance at the first update (sized by the robot).
+    if (!superpixels.has_default_ground()) {
+      if (ch.base_state.read(c.read, state) == kNoLabel || !state.valid) return;
+      superpixels.set_default_ground(perception::start_floor(state, foot_radius, ground_margin));
+    }
     if (!floor_pool.retain(floor.frame)) return;
     last = floor.t_sample;
     superpixels.update(*floor_pool.get(floor.frame));
@@ -560,11 +550,25 @@ struct FootholdSearchTask final : Task {
   std::uint64_t plans = 0;
   msg::PlanStatus last_status = msg::PlanStatus::kNone;
   std::uint32_t last_count = 0;
+  // With a swing_to row the plans are made on its requests (the replan channel: a reference
+  // completed, a transition failed, tipping), as the paper's monitor triggers re-planning; a plan
+  // nobody takes costs the planner's whole budget every 50 ms. Without one: every release.
+  bool on_request = false;
+  msg::ReplanRequest request{};
+  TimeNs served = -1;  // the newest request planned for
+  std::uint64_t skipped = 0;
   FootholdSearchTask(Channels& c, const planning::FootholdSearchParams& p) : ch(c), search(p) {}
   void step(const TaskContext& c) override {
     if (ch.planar_regions.read(c.read, regions) == kNoLabel || ch.base_state.read(c.read, state) == kNoLabel ||
         ch.torso_path.read(c.read, torso) == kNoLabel) {
       return;
+    }
+    if (on_request) {
+      if (ch.replan.read(c.read, request) == kNoLabel || request.t_sample <= served) {
+        ++skipped;
+        return;
+      }
+      served = request.t_sample;
     }
     const msg::FootholdPlan& plan = search.step(regions, state, torso);
     ++plans;
@@ -576,16 +580,24 @@ struct FootholdSearchTask final : Task {
 };
 
 // region_source: world (simulation only): the world's exact geometry as planar regions, the
-// planners' input without perception (as the ground-truth estimator is for the state).
+// planners' input without perception (as the ground-truth estimator is for the state): the
+// regions near the robot, as a local map, so that a world of any size fits the message.
+#ifdef QUADPIPS_HAVE_SIM
 struct WorldRegionsTask final : Task {
   Channels& ch;
+  sim::LocalTerrainRegions local;
+  msg::BaseState state{};
   std::unique_ptr<msg::PlanarRegions> regions = std::make_unique<msg::PlanarRegions>();
-  explicit WorldRegionsTask(Channels& c) : ch(c) {}
+  std::size_t left_out = 0;  // in the last update: near but beyond the message's capacity
+  WorldRegionsTask(Channels& c, std::vector<msg::PlanarRegion> all, double radius) : ch(c), local(std::move(all), radius) {}
   void step(const TaskContext& c) override {
+    if (ch.base_state.read(c.read, state) == kNoLabel || !state.valid) return;
+    left_out = local.select(state.world_T_base.translation[0], state.world_T_base.translation[1], *regions);
     regions->t_sample = c.t_release;
     ch.planar_regions.write(*regions, c.publish);
   }
 };
+#endif
 
 // The `swing_to` row (paper Sec. V-D, VI-A): while the robot stands (no reference yet, or the
 // last one completed), the newest foothold plan made since then becomes the MPC's reference:
@@ -703,13 +715,17 @@ struct SwingToTask final : Task {
       }
       active = false;
     }
-    if (ch.foothold_plan.read(c.read, *plan) == kNoLabel || ch.plan_regions.read(c.read, *regions) == kNoLabel) return;
-    if (plan->t_sample <= ref_end || plan->count < 2) return;  // made before the robot stood again, or no step
+    // Standing: ask the planner for a plan made from here (it plans on request, not at 20 Hz).
+    const bool fresh = ch.foothold_plan.read(c.read, *plan) != kNoLabel && ch.plan_regions.read(c.read, *regions) != kNoLabel &&
+                       plan->t_sample > ref_end;
+    if (!fresh || plan->count < 2) {  // none made since the robot stood again, or no step in it
+      request(c, msg::ReplanCause::kReferenceCompleted, 0, 0);
+      return;
+    }
     const std::size_t n = std::min<std::size_t>(plan->count - 1, transitions);
     const planning::swing_to::StateVector x0 = srbd.state_from(state, yaw_of(state));
     const std::size_t ok = to.solve_plan(*plan, 0, *regions, std::span(results.data(), n), true, &x0);
     ++solves;
-    count(std::span<const planning::swing_to::TransitionResult>(results.data(), n), ok);
     if (ok < n) {
       ++failed;
       last_failure = results[ok].message;
@@ -750,6 +766,7 @@ control::MonitorConfig monitor_config(const robot::RobotDescription& r, bool sim
   double max_dq = 0;
   for (const auto& l : r.limits) max_dq = std::max(max_dq, l.dq_max);
   m.max_joint_velocity = 1.2 * max_dq;
+  m.limit_samples = 10;  // 10 ms beyond a limit: a fault; shorter: a swing's overshoot
   if (sim_without_noise) m.frozen_imu_samples = 0;  // exact sensors repeat themselves
   return m;
 }
@@ -785,7 +802,10 @@ struct Stack::Impl {
   std::unique_ptr<RegionsTask> regions;
   std::unique_ptr<TorsoSearchTask> torso;
   std::unique_ptr<FootholdSearchTask> footholds;
+#ifdef QUADPIPS_HAVE_SIM
   std::unique_ptr<WorldRegionsTask> world_regions;
+#endif
+  std::unique_ptr<ElevationMapTask> elevation_map;
   std::unique_ptr<SwingToTask> swing_to;
   bool ran = false;
 };
@@ -801,6 +821,9 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     sc.world_yaml = cfg.world_yaml;
     sc.seed = cfg.seed;
     sc.camera_rate_hz = cfg.camera_rate_hz;
+    // The stack labels its frames with the steppability network; the simulator's ground-truth
+    // labels are for tests and tools (rendering them cost 10 % of a trial).
+    sc.labels = false;
     auto sim = hal::make_sim_hal(sc);
     s.sim = sim.get();
     s.hal = std::move(sim);
@@ -859,16 +882,29 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
   s.estimator = std::make_unique<EstimatorTask>(*s.ch, s.robot, *s.model, cfg.estimator == "ground_truth", ec);
   s.monitor = std::make_unique<MonitorTask>(*s.ch, monitor_config(s.robot, false));
   control::WbcConfig wc;
-  for (std::size_t j = 0; j < msg::kJoints; ++j) wc.torque_limit[j] = s.robot.limits[j].tau_max;
+  for (std::size_t j = 0; j < msg::kJoints; ++j) {
+    wc.torque_limit[j] = s.robot.limits[j].tau_max;
+    wc.joint_velocity_limit[j] = 0.9 * s.robot.limits[j].dq_max;  // headroom for the tracking's overshoot
+  }
   wc.joint_damping = s.robot.joint_damping;  // the drives' losses, fed forward (robot YAML)
   wc.joint_friction = s.robot.joint_friction;
   s.wbc = std::make_unique<WbcTask>(*s.ch, s.robot, *s.model, wc);
   if (cfg.walking) {
-    s.mpc = std::make_unique<MpcTask>(*s.ch, *s.model, s.robot, control::load_gait(cfg.gaits_yaml, cfg.gait),
-                                      cfg.walk_speed, cfg.walk_on_regions, cfg.walk_reference == "swing_to");
+    const bool swing_to = cfg.walk_reference == "swing_to";
+    // The robot's transition timing and swing height (planning.yaml), the MPC's swings too.
+    planning::swing_to::SwingToConfig tc;
+    control::mpc::MpcConfig mc;
+    if (swing_to) {
+      tc = planning::swing_to::load_swing_to_config(cfg.planning_yaml, s.robot.name);
+      mc.swing.apex_height = tc.apex;
+    }
+    s.mpc = std::make_unique<MpcTask>(*s.ch, *s.model, s.robot, mc, control::load_gait(cfg.gaits_yaml, cfg.gait),
+                                      cfg.walk_speed, cfg.walk_on_regions, swing_to);
     s.ex.bind("mpc", s.mpc.get());
-    if (cfg.walk_reference == "swing_to") {
-      planning::swing_to::SwingToConfig tc;
+    if (swing_to) {
+      // One feasibility model: the TO keeps the footholds the margin the planner required.
+      const double clearance = planning::FootholdSearchParams::load(cfg.planning_yaml, s.robot.name).min_clearance;
+      if (clearance > 0.0) tc.region_margin = clearance;
       // Ipopt's CPU-time limit would make references depend on the machine (as the planners'
       // wall-clock budgets): deterministic runs give each transition all the time it needs.
       if (cfg.mode != "real_time") tc.max_wall_time = 1e4;
@@ -903,25 +939,29 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
       s.ex.bind("steppability", s.steppability.get());
     }
     if (!cfg.regions_yaml.empty() && cfg.region_source == "perception") {
-      s.regions = std::make_unique<RegionsTask>(*s.ch, s.egocan->floor_pool, perception::load_region_settings(cfg.regions_yaml));
+      s.regions = std::make_unique<RegionsTask>(*s.ch, s.egocan->floor_pool, perception::load_region_settings(cfg.regions_yaml),
+                                               s.robot.foot_radius);
       s.ex.bind("regions", s.regions.get());
     }
   }
+  if (cfg.region_source == "elevation_map") {  // EM-MPC's perception (the same depth frames)
+    s.elevation_map = std::make_unique<ElevationMapTask>(*s.ch, *s.depth_pool, perception::load_elevation_map_settings(cfg.regions_yaml));
+    s.ex.bind("regions", s.elevation_map.get());
+  }
 #ifdef QUADPIPS_HAVE_SIM
   if (cfg.region_source == "world" && s.sim != nullptr) {
-    s.world_regions = std::make_unique<WorldRegionsTask>(*s.ch);
-    const sim::TerrainRegionReport tr = sim::terrain_regions(s.sim->simulator().world(), s.sim->simulator().terrain(),
-                                                             sim::TerrainRegionOptions{}, *s.world_regions->regions);
-    if (tr.overflow > 0) {
-      throw std::runtime_error(cfg.world_yaml + ": region_source world: the world gives more than " +
-                               std::to_string(msg::kMaxRegions) + " planar regions");
-    }
+    std::vector<msg::PlanarRegion> all;
+    sim::terrain_regions(s.sim->simulator().world(), s.sim->simulator().terrain(), sim::TerrainRegionOptions{}, all);
+    // As far as the torso search looks, and a little more (its nodes' footholds).
+    const double radius = cfg.planning_yaml.empty() ? 2.0 : planning::TorsoSearchParams::load(cfg.planning_yaml, s.robot.name).local_search_radius + 0.5;
+    s.world_regions = std::make_unique<WorldRegionsTask>(*s.ch, std::move(all), radius);
     s.ex.bind("regions", s.world_regions.get());
   }
 #endif
   if (!cfg.planning_yaml.empty()) {
     auto tp = planning::TorsoSearchParams::load(cfg.planning_yaml, s.robot.name);
     auto fp = planning::FootholdSearchParams::load(cfg.planning_yaml, s.robot.name);
+    fp.foot_radius = s.robot.foot_radius;
     if (deterministic) {  // wall-clock budgets would make plans depend on the machine
       tp.max_time_ms = 0;
       fp.max_time_ms = 0;
@@ -930,6 +970,9 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     s.footholds = std::make_unique<FootholdSearchTask>(*s.ch, fp);
     s.ex.bind("torso_search", s.torso.get());
     s.ex.bind("foothold_search", s.footholds.get());
+    s.footholds->on_request = s.swing_to != nullptr;
+    // One feasibility model: the planner proposes only stances the swing TO's kinematics reach.
+    if (s.swing_to) s.footholds->search.set_feasibility(&s.swing_to->to.kinematics());
   }
 #ifdef QUADPIPS_HAVE_SIM
   // The mission: the world's goal (a replay of a simulated run reads it from the same world).
@@ -1006,6 +1049,8 @@ StackReport Stack::report() const {
   std::array<control::MonitorEvent, control::SafetyMonitor::kLogCapacity> ev{};
   const std::size_t n = mon.events(ev);
   for (std::size_t i = 0; i < n; ++i) {
+    r.monitor_events.push_back({to_seconds(ev[i].t), control::cause_name(ev[i].cause), control::action_name(ev[i].action),
+                                ev[i].value, ev[i].joint});
     o << "  t=" << to_seconds(ev[i].t) << " s " << control::cause_name(ev[i].cause) << " -> "
       << control::action_name(ev[i].action) << " (value " << ev[i].value;
     if (ev[i].joint >= 0) o << ", joint " << ev[i].joint;
@@ -1024,7 +1069,18 @@ StackReport Stack::report() const {
     r.regions = s.regions->regions.count;
     o << "regions: " << s.regions->regions.count << " planar regions in the last update\n";
   }
-  if (s.world_regions) o << "regions: " << s.world_regions->regions->count << " from the world's geometry\n";
+#ifdef QUADPIPS_HAVE_SIM
+  if (s.world_regions) {
+    o << "regions: " << s.world_regions->regions->count << " of the world's " << s.world_regions->local.size()
+      << " near the robot in the last update (" << s.world_regions->left_out << " more beyond the message)\n";
+  }
+#endif
+  if (s.elevation_map) {
+    const auto& em = s.elevation_map->stats();
+    r.regions = em.regions;
+    o << "regions: " << em.regions << " from the elevation map in the last update (" << em.fused << " frames fused, "
+      << em.stale << " recycled before use)\n";
+  }
   if (s.swing_to) {
     const SwingToTask& w = *s.swing_to;
     r.references = w.references;
@@ -1043,8 +1099,14 @@ StackReport Stack::report() const {
   if (s.footholds) {
     r.foothold_plans = s.footholds->plans;
     r.last_plan_stances = s.footholds->last_count;
-    o << "footholds: " << s.footholds->plans << " plans, the last with " << s.footholds->last_count
+    o << "footholds: " << s.footholds->plans << " plans (" << s.footholds->skipped << " releases without a request), the last with "
+      << s.footholds->last_count
       << " stances (status " << static_cast<int>(s.footholds->last_status) << ")\n";
+    const planning::FootholdSearchStats& fs = s.footholds->search.stats();
+    o << "  last plan: " << planning::describe(fs.outcome) << "; " << fs.expansions << " expansions, " << fs.candidates
+      << " candidate stances; rejected: swing distance " << fs.rejected_swing_distance << ", reach " << fs.rejected_reach
+      << ", stability " << fs.rejected_stability << ", clearance " << fs.rejected_clearance << ", kinematics "
+      << fs.rejected_kinematics << "; start feet on regions " << fs.start_on_regions << " of 4\n";
   }
 #ifdef QUADPIPS_HAVE_LOG
   if (s.recorder) {
@@ -1070,6 +1132,28 @@ StackReport Stack::report() const {
 #endif
   if (!r.outcome.empty()) o << "trial: " << r.outcome << "\n";
   r.summary = o.str();
+  r.method = cli::method_name(s.cfg.method);
+  nlohmann::ordered_json j;
+  j["robot"] = s.robot.name;
+  j["method"] = r.method;
+  j["seed"] = s.cfg.seed;
+  j["config_hash"] = cli::config_hash(s.cfg);
+  j["outcome"] = r.outcome;
+  j["monitor"] = {{"triggers", r.monitor_triggers}, {"action", r.monitor_action}, {"commands_overridden", r.commands_overridden}};
+  nlohmann::ordered_json events = nlohmann::ordered_json::array();
+  for (const auto& e : r.monitor_events) {
+    events.push_back({{"t", e.t}, {"cause", e.cause}, {"action", e.action}, {"value", e.value}, {"joint", e.joint}});
+  }
+  j["monitor"]["events"] = events;
+  j["slips"] = r.slips;
+  j["regions"] = r.regions;
+  j["foothold_plans"] = r.foothold_plans;
+  j["last_plan_stances"] = r.last_plan_stances;
+  j["mpc_updates"] = r.mpc_updates;
+  j["labelled_frames"] = r.labelled_frames;
+  j["references"] = r.references;
+  j["swing_to_failures"] = r.swing_to_failures;
+  r.report_json = j.dump(2);
   return r;
 }
 
@@ -1078,6 +1162,7 @@ void Stack::write_report(const std::string& dir) const {
   const StackReport r = report();
   if (!r.trial_json.empty()) std::ofstream(std::filesystem::path(dir) / "trial.json") << r.trial_json << "\n";
   std::ofstream(std::filesystem::path(dir) / "timing.json") << r.timing_json << "\n";
+  std::ofstream(std::filesystem::path(dir) / "report.json") << r.report_json << "\n";
   std::ofstream(std::filesystem::path(dir) / "summary.txt") << r.summary << "\n" << r.timing_table;
 }
 

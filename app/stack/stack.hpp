@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli/stack_config.hpp"
 #include "executive/executive.hpp"
@@ -32,6 +33,15 @@ struct StackReport {
   std::string timing_json;  // the executive's statistics
   std::string timing_table;
   std::string summary;      // human-readable lines: counters, monitor events
+  std::string report_json;  // the typed fields below as JSON (report.json)
+  struct MonitorEvent {
+    double t = 0.0;         // s
+    std::string cause, action;
+    double value = 0.0;
+    int joint = -1;
+  };
+  std::vector<MonitorEvent> monitor_events;
+  std::string method;       // quadpips | smpc | emmpc | none
   std::uint64_t monitor_triggers = 0;
   std::string monitor_action;  // none | hold_stance | damp
   std::uint64_t commands_overridden = 0;  // joint commands replaced by the monitor's
@@ -59,7 +69,7 @@ class Stack {
   // Runs for the configured duration (or until the trial is decided, in simulation).
   void run();
   StackReport report() const;
-  // Writes trial.json, timing.json and summary.txt into `dir` (created).
+  // Writes trial.json, timing.json, report.json and summary.txt into `dir` (created).
   void write_report(const std::string& dir) const;
 
   exec::Executive& executive();

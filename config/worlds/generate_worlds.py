@@ -38,6 +38,10 @@ class World:
         self.name, self.start, self.goal = name, start, goal
         self.time_limit, self.ground_z, self.ground_role, self.note = time_limit, ground_z, ground_role, note
         self.geoms = []
+        self.features = []  # (name, x): where a feature begins along the start-goal line
+
+    def feature(self, name, x):
+        self.features.append((name, x))
 
     def box(self, size, pos, rpy=(0, 0, 0), **kw):
         self.geoms.append(dict(shape="box", size=size, pos=pos, rpy=rpy, **kw))
@@ -67,6 +71,11 @@ class World:
         out.append("time_limit: %r" % float(self.time_limit))
         out.append("ground: {z: %r, role: %s}" % (r4(self.ground_z), self.ground_role))
         out.append("trial: {start_xy: %r, start_yaw: %r}" % (TRIAL["start_xy"], TRIAL["start_yaw"]))
+        if self.features:
+            d = math.hypot(self.goal[0] - self.start[0], self.goal[1] - self.start[1])
+            fs = ["{name: %s, progress: %r}" % (n, r4(min(1.0, max(0.0, (x - self.start[0]) / d))))
+                  for n, x in self.features]
+            out.append("features: [" + ", ".join(fs) + "]")
         if not self.geoms:
             out.append("geoms: []")
         else:
@@ -110,6 +119,8 @@ def ramp(p):
     x0 = 1.0 * s
     w.wedge(x0, x0 + run, 3.0 * s, 0.0, rise, name="ramp")
     w.slab(x0 + run, x0 + run + 1.5 * s, -1.5 * s, 1.5 * s, rise, 0.0, name="top")
+    w.feature("ramp", x0)
+    w.feature("top", x0 + run)
     return w
 
 
@@ -123,6 +134,8 @@ def stairs(p):
     for i in range(n):
         w.slab(x0 + i * depth, x0 + (i + 1) * depth, -1.5 * s, 1.5 * s, (i + 1) * rise, 0.0, name="step_%d" % (i + 1))
     w.slab(x0 + n * depth, x0 + n * depth + 1.5 * s, -1.5 * s, 1.5 * s, top, 0.0, name="landing")
+    w.feature("stairs", x0)
+    w.feature("landing", x0 + n * depth)
     return w
 
 
@@ -141,6 +154,8 @@ def rubble(p):
         # Centre below the top-face centre by half the thickness along the tilted box z axis.
         cz = top - 0.5 * thick * math.cos(roll) * math.cos(pitch)
         w.box((lx, ly, thick), (x, y, cz), (roll, pitch, yaw), name="rubble_%d" % i)
+    w.feature("rubble", 1.0 * s)
+    w.feature("rubble end", 4.0 * s)
     return w
 
 
@@ -160,6 +175,8 @@ def pegboard(p):
                 top = rng.uniform(0.30, 0.36) * s
             x, y = x0 + (i + 0.5) * pitch, (j - 4.5) * pitch
             w.slab(x - pitch / 2, x + pitch / 2, y - pitch / 2, y + pitch / 2, top, 0.0, name="peg_%d_%d" % (i, j))
+    w.feature("pegboard", x0)
+    w.feature("pegboard end", x0 + 10 * pitch)
     return w
 
 
@@ -171,6 +188,8 @@ def pit_world(name, p, gap, goal_extra=1.0, note="", time_limit=60.0):
               ground_role="hazard", note=note)
     w.slab(-1.5 * s, x0, -1.5 * s, 1.5 * s, 0.0, -1.0 * s, name="start_platform")
     w.slab(x1, x1 + 2.0 * s, -1.5 * s, 1.5 * s, 0.0, -1.0 * s, name="goal_platform")
+    w.feature("pit", x0)
+    w.feature("goal platform", x1)
     return w, x0, x1
 
 
@@ -214,6 +233,9 @@ def raised_pit_world(name, p, gap, height, ramp_width, divot=0.0, note=""):
     x1 = x0 + gap
     w.slab(x1, x1 + 2.0 * s, -1.5 * s, 1.5 * s, height, -1.0 * s, name="goal_platform")
     w.goal = (x1 + 1.0 * s, 0, 0.25)
+    w.feature("ramp", xr)
+    w.feature("pit", x0)
+    w.feature("goal platform", x1)
     return w, x0, x1
 
 

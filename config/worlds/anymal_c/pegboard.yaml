@@ -6,6 +6,7 @@ goal: {x: 4.9, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: 0.0, role: terrain}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: pegboard, progress: 0.2041}, {name: pegboard end, progress: 0.8163}]
 geoms:
   - {shape: box, size: [0.3, 0.3, 0.3062], pos: [1.15, -1.35, 0.1531], name: peg_0_0}
   - {shape: box, size: [0.3, 0.3, 0.3093], pos: [1.15, -1.05, 0.1546], name: peg_0_1}

@@ -6,6 +6,7 @@ goal: {x: 4.7042, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: 0.0, role: terrain}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: ramp, progress: 0.2126}, {name: top, progress: 0.8406}]
 geoms:
   - {shape: wedge, size: [2.9542, 3.0, 0.5223], pos: [2.4771, 0.0, 0.2612], name: ramp}
   - {shape: box, size: [1.5, 3.0, 0.5223], pos: [4.7042, 0.0, 0.2612], name: top}

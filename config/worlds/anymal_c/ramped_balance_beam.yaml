@@ -6,6 +6,7 @@ goal: {x: 6.2091, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: -1.0, role: hazard}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: ramp, progress: 0.1611}, {name: pit, progress: 0.5168}, {name: goal platform, progress: 0.8389}]
 geoms:
   - {shape: box, size: [1.5, 3.0, 1.0], pos: [-0.75, 0.0, -0.5], name: start_platform}
   - {shape: box, size: [2.6091, 1.5, 1.0], pos: [1.3046, 0.0, -0.5], name: ramp_base}

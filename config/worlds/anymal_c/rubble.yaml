@@ -6,6 +6,7 @@ goal: {x: 5.0, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: 0.0, role: terrain}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: rubble, progress: 0.2}, {name: rubble end, progress: 0.8}]
 geoms:
   - {shape: box, size: [0.3357, 0.3816, 0.2], pos: [2.1099, 0.2598, -0.0105], rpy: [0.0629, -0.2172, -3.0589], name: rubble_0}
   - {shape: box, size: [0.3389, 0.3351, 0.2], pos: [3.9869, -0.0743, -0.0665], rpy: [0.1682, -0.0118, 0.8738], name: rubble_1}

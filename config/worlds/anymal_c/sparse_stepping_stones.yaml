@@ -6,6 +6,7 @@ goal: {x: 5.0, y: 0.0, radius: 0.25}
 time_limit: 120.0
 ground: {z: -1.0, role: hazard}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: pit, progress: 0.2}, {name: goal platform, progress: 0.8}]
 geoms:
   - {shape: box, size: [2.5, 3.0, 1.0], pos: [-0.25, 0.0, -0.5], name: start_platform}
   - {shape: box, size: [2.0, 3.0, 1.0], pos: [5.0, 0.0, -0.5], name: goal_platform}

@@ -6,6 +6,7 @@ goal: {x: 3.75, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: 0.0, role: terrain}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: stairs, progress: 0.2667}, {name: landing, progress: 0.8}]
 geoms:
   - {shape: box, size: [0.2, 3.0, 0.0525], pos: [1.1, 0.0, 0.0262], name: step_1}
   - {shape: box, size: [0.2, 3.0, 0.105], pos: [1.3, 0.0, 0.0525], name: step_2}

@@ -7,6 +7,7 @@ goal: {x: 2.4, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: -0.6, role: hazard}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: pit, progress: 0.25}, {name: goal platform, progress: 0.75}]
 geoms:
   - {shape: box, size: [1.5, 1.8, 0.6], pos: [-0.15, 0.0, -0.3], name: start_platform}
   - {shape: box, size: [1.2, 1.8, 0.6], pos: [2.4, 0.0, -0.3], name: goal_platform}

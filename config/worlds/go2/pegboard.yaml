@@ -6,6 +6,7 @@ goal: {x: 2.94, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: 0.0, role: terrain}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: pegboard, progress: 0.2041}, {name: pegboard end, progress: 0.8163}]
 geoms:
   - {shape: box, size: [0.18, 0.18, 0.1837], pos: [0.69, -0.81, 0.0919], name: peg_0_0}
   - {shape: box, size: [0.18, 0.18, 0.1856], pos: [0.69, -0.63, 0.0928], name: peg_0_1}

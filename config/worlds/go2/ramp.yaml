@@ -6,6 +6,7 @@ goal: {x: 2.8225, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: 0.0, role: terrain}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: ramp, progress: 0.2126}, {name: top, progress: 0.8406}]
 geoms:
   - {shape: wedge, size: [1.7725, 1.8, 0.3134], pos: [1.4863, 0.0, 0.1567], name: ramp}
   - {shape: box, size: [0.9, 1.8, 0.3134], pos: [2.8225, 0.0, 0.1567], name: top}

@@ -6,6 +6,7 @@ goal: {x: 3.7255, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: -0.6, role: hazard}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: ramp, progress: 0.1611}, {name: pit, progress: 0.5168}, {name: goal platform, progress: 0.8389}]
 geoms:
   - {shape: box, size: [0.9, 1.8, 0.6], pos: [-0.45, 0.0, -0.3], name: start_platform}
   - {shape: box, size: [1.5655, 0.9, 0.6], pos: [0.7827, 0.0, -0.3], name: ramp_base}

@@ -7,6 +7,7 @@ goal: {x: 3.9595, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: -0.6, role: hazard}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: ramp, progress: 0.1515}, {name: pit, progress: 0.4772}, {name: goal platform, progress: 0.8485}]
 geoms:
   - {shape: box, size: [0.9, 1.8, 0.6], pos: [-0.45, 0.0, -0.3], name: start_platform}
   - {shape: box, size: [1.5295, 0.9, 0.6], pos: [0.7647, 0.0, -0.3], name: ramp_base}

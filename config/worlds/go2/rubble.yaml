@@ -6,6 +6,7 @@ goal: {x: 3.0, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: 0.0, role: terrain}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: rubble, progress: 0.2}, {name: rubble end, progress: 0.8}]
 geoms:
   - {shape: box, size: [0.2014, 0.229, 0.12], pos: [1.2659, 0.1559, -0.0063], rpy: [0.0629, -0.2172, -3.0589], name: rubble_0}
   - {shape: box, size: [0.2033, 0.2011, 0.12], pos: [2.3922, -0.0446, -0.0399], rpy: [0.1682, -0.0118, 0.8738], name: rubble_1}

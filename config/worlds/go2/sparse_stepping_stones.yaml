@@ -6,6 +6,7 @@ goal: {x: 3.0, y: 0.0, radius: 0.25}
 time_limit: 120.0
 ground: {z: -0.6, role: hazard}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: pit, progress: 0.2}, {name: goal platform, progress: 0.8}]
 geoms:
   - {shape: box, size: [1.5, 1.8, 0.6], pos: [-0.15, 0.0, -0.3], name: start_platform}
   - {shape: box, size: [1.2, 1.8, 0.6], pos: [3.0, 0.0, -0.3], name: goal_platform}

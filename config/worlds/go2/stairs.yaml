@@ -6,6 +6,7 @@ goal: {x: 2.25, y: 0.0, radius: 0.25}
 time_limit: 60.0
 ground: {z: 0.0, role: terrain}
 trial: {start_xy: 0.03, start_yaw: 0.05}
+features: [{name: stairs, progress: 0.2667}, {name: landing, progress: 0.8}]
 geoms:
   - {shape: box, size: [0.12, 1.8, 0.0315], pos: [0.66, 0.0, 0.0158], name: step_1}
   - {shape: box, size: [0.12, 1.8, 0.063], pos: [0.78, 0.0, 0.0315], name: step_2}
