@@ -1,35 +1,16 @@
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include "common/testing/subprocess.hpp"
+
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out;
-};
+using Result = quadpips::testing::CommandResult;
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(QUADPIPS_BINARY) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), static_cast<int>(buf.size()), p) != nullptr) r.out += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string source_dir() {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return s ? s : ".";
-}
+Result run(const std::string& args) { return quadpips::testing::run_command(std::string(QUADPIPS_BINARY) + " " + args); }
 
 TEST(Cli, HelpListsEverySubcommand) {
   const Result r = run("--help");
@@ -54,12 +35,12 @@ TEST(Cli, BadStackConfigStopsStartupWithOneLine) {
   const auto dir = std::filesystem::temp_directory_path() / "quadpips_cli_test";
   std::filesystem::create_directories(dir);
   const auto bad = dir / "bad_stack.yaml";
-  std::ofstream(bad) << "robot: " << source_dir() << "/config/robots/go2.yaml\nhal: sim\nworld: nowhere.yaml\n"
+  std::ofstream(bad) << "robot: " << quadpips::testing::source_path("config/robots/go2.yaml") << "\nhal: sim\nworld: nowhere.yaml\n"
                      << "executive: {mode: deterministic, duration: 1.0}\n";
   Result r = run("run --config " + bad.string());
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("bad_stack.yaml:3: key 'world': world file"), std::string::npos) << r.out;
-  std::ofstream(bad) << "robot: " << source_dir() << "/config/robots/go2.yaml\nhal: warp\n";
+  std::ofstream(bad) << "robot: " << quadpips::testing::source_path("config/robots/go2.yaml") << "\nhal: warp\n";
   r = run("run --config " + bad.string());
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("key 'hal': expected one of: sim, go2, can, replay, got 'warp'"), std::string::npos) << r.out;
@@ -96,12 +77,12 @@ TEST(Cli, BenchPassesGoogleBenchmarkFlags) {
 TEST(Cli, EgocanViewWritesTheImages) {
   const auto dir = std::filesystem::temp_directory_path() / "quadpips_cli_test" / "egocan";
   std::filesystem::remove_all(dir);
-  const Result r = run("egocan view --duration 0.4 --config-dir " + source_dir() + "/config --out " + dir.string());
+  const Result r = run("egocan view --duration 0.4 --config-dir " + quadpips::testing::source_path("config") + " --out " + dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
   for (const char* f : {"cylinder_range.png", "floor_abs_y.png", "floor_normals.png", "floor_labels.png", "floor_valid_mask.png"}) {
     EXPECT_GT(std::filesystem::file_size(dir / f), 100u) << f;
   }
-  const Result bad = run("egocan view --world atlantis --config-dir " + source_dir() + "/config --out " + dir.string());
+  const Result bad = run("egocan view --world atlantis --config-dir " + quadpips::testing::source_path("config") + " --out " + dir.string());
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.out.find("atlantis.yaml: no such file"), std::string::npos) << bad.out;
 }
@@ -112,7 +93,7 @@ TEST(Cli, EgocanViewWritesTheImages) {
 TEST(Cli, ReplayOfARecordedWalkIsBitIdentical) {
   const auto dir = std::filesystem::temp_directory_path() / "quadpips_cli_replay";
   std::filesystem::create_directories(dir);
-  const std::string cfg = source_dir() + "/config";
+  const std::string cfg = quadpips::testing::source_path("config");
   const auto yaml = [&](double speed) {
     return "robot: " + cfg + "/robots/go2.yaml\nworld: " + cfg + "/worlds/go2/flat.yaml\nhal: sim\n" +
            "executive: {mode: deterministic, duration: 1.0}\nseed: 4\n" +

@@ -3,43 +3,24 @@
 // GNU parallel / --collect round trip.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sys/stat.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <regex>
 #include <string>
 
+#include "common/testing/subprocess.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out;
-};
+using quadpips::testing::run_command;
+using quadpips::testing::source_path;
+using Result = quadpips::testing::CommandResult;
 
-Result sh(const std::string& cmd) {
-  Result r;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), static_cast<int>(buf.size()), p) != nullptr) r.out += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string src(const std::string& rel) {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return std::string(s ? s : ".") + "/" + rel;
-}
-
-std::string worlds() { return src("tests/app/eval/worlds/short_flat.yaml") + "," + src("tests/app/eval/worlds/short_step.yaml"); }
+std::string worlds() { return source_path("tests/app/eval/worlds/short_flat.yaml") + "," + source_path("tests/app/eval/worlds/short_step.yaml"); }
 
 nlohmann::json load(const fs::path& p) {
   std::ifstream f(p);
@@ -51,11 +32,11 @@ class SmallBenchmark : public ::testing::Test {
   static void SetUpTestSuite() {
     out_ = fs::temp_directory_path() / "quadpips_eval_run";
     fs::remove_all(out_);
-    first_ = sh(command());
+    first_ = run_command(command());
   }
   static std::string command() {
-    return std::string(QUADPIPS_BINARY) + " eval --config " + src("config/benchmark.yaml") + " --robot go2 --worlds " + worlds() +
-           " --methods quadpips,smpc,emmpc --trials 2 --jobs 2 --runner 'bash " + src("tests/app/eval/crash_runner.sh") +
+    return std::string(QUADPIPS_BINARY) + " eval --config " + source_path("config/benchmark.yaml") + " --robot go2 --worlds " + worlds() +
+           " --methods quadpips,smpc,emmpc --trials 2 --jobs 2 --runner 'bash " + source_path("tests/app/eval/crash_runner.sh") +
            "' --out " + out_.string();
   }
   static fs::path out_;
@@ -125,30 +106,30 @@ TEST_F(SmallBenchmark, AResumedRunRerunsNothing) {
   for (const auto& e : fs::recursive_directory_iterator(out_ / "trials")) {
     if (e.path().filename() == "trial.json" || e.path().filename() == "eval.json") before[e.path().string()] = fs::last_write_time(e.path());
   }
-  const Result again = sh(command());
+  const Result again = run_command(command());
   ASSERT_EQ(again.code, 0) << again.out;
   EXPECT_NE(again.out.find("12 already finished"), std::string::npos) << again.out;
   EXPECT_NE(again.out.find("0 to run"), std::string::npos) << again.out;
   for (const auto& [path, t] : before) EXPECT_EQ(fs::last_write_time(path), t) << path;
 }
 
-TEST(EvalJobs, EmittedCommandsRunUnderParallelAndCollectIntoOneResult) {
-  if (sh("command -v parallel").code != 0) GTEST_SKIP() << "GNU parallel is not installed (toolchains/install-deps.sh installs it)";
+TEST(EvalJobs, EmittedCommandsRunUnderParallelAndCollectIntoTheResultOfOneRun) {
+  if (run_command("command -v parallel").code != 0) GTEST_SKIP() << "GNU parallel is not installed (toolchains/install-deps.sh installs it)";
   const fs::path dir = fs::temp_directory_path() / "quadpips_eval_jobs";
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string jobs = (dir / "jobs.txt").string();
-  const Result emit = sh(std::string(QUADPIPS_BINARY) + " eval --config " + src("config/benchmark.yaml") + " --robot go2 --worlds " +
-                         src("tests/app/eval/worlds/short_flat.yaml") + " --methods smpc --trials 2 --out " + (dir / "part").string() +
+  const Result emit = run_command(std::string(QUADPIPS_BINARY) + " eval --config " + source_path("config/benchmark.yaml") + " --robot go2 --worlds " +
+                         source_path("tests/app/eval/worlds/short_flat.yaml") + " --methods smpc --trials 2 --out " + (dir / "part").string() +
                          " --emit-jobs " + jobs);
   ASSERT_EQ(emit.code, 0) << emit.out;
   std::ifstream f(jobs);
   int lines = 0;
   for (std::string line; std::getline(f, line);) ++lines;
   ASSERT_EQ(lines, 2);
-  const Result par = sh("parallel -j 2 < " + jobs);
+  const Result par = run_command("parallel -j 2 < " + jobs);
   ASSERT_EQ(par.code, 0) << par.out;
-  const Result col = sh(std::string(QUADPIPS_BINARY) + " eval --config " + src("config/benchmark.yaml") + " --collect " +
+  const Result col = run_command(std::string(QUADPIPS_BINARY) + " eval --config " + source_path("config/benchmark.yaml") + " --collect " +
                         (dir / "part").string() + " --out " + (dir / "merged").string());
   ASSERT_EQ(col.code, 0) << col.out;
   const auto j = load(dir / "merged" / "results.json");
@@ -158,16 +139,35 @@ TEST(EvalJobs, EmittedCommandsRunUnderParallelAndCollectIntoOneResult) {
     EXPECT_EQ(t["outcome"], own["outcome"]);
   }
   EXPECT_TRUE(fs::exists(dir / "merged" / "report.html"));
+
+  // The same seeds run directly give the same results, apart from the wall-clock fields (wall
+  // time, per-task execution times) and the command line.
+  const Result direct = run_command(std::string(QUADPIPS_BINARY) + " eval --config " + source_path("config/benchmark.yaml") +
+                                    " --robot go2 --worlds " + source_path("tests/app/eval/worlds/short_flat.yaml") +
+                                    " --methods smpc --trials 2 --jobs 2 --out " + (dir / "direct").string());
+  ASSERT_EQ(direct.code, 0) << direct.out;
+  const auto strip = [](nlohmann::json r) {
+    r.erase("wall_s_total");
+    r.erase("command");
+    for (auto& t : r["trials"]) {
+      t.erase("wall_s");
+      t.erase("timing");
+    }
+    return r;
+  };
+  const auto d = load(dir / "direct" / "results.json");
+  EXPECT_EQ(strip(d)["trials"], strip(j)["trials"]);
+  EXPECT_EQ(strip(d)["summary"], strip(j)["summary"]);
 }
 
 TEST(EvalCli, HelpDocumentsEveryFlag) {
-  const Result r = sh(std::string(QUADPIPS_BINARY) + " eval --help");
+  const Result r = run_command(std::string(QUADPIPS_BINARY) + " eval --help");
   EXPECT_EQ(r.code, 0);
   for (const char* flag : {"--robot", "--worlds", "--methods", "--trials", "--jobs", "--config", "--out", "--emit-jobs", "--collect",
                            "--trial-timeout", "--runner", "--first-seed"}) {
     EXPECT_NE(r.out.find(flag), std::string::npos) << flag;
   }
-  const Result bad = sh(std::string(QUADPIPS_BINARY) + " eval --methods quadpips,nope --out /tmp/quadpips_eval_bad");
+  const Result bad = run_command(std::string(QUADPIPS_BINARY) + " eval --methods quadpips,nope --out /tmp/quadpips_eval_bad");
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.out.find("'nope' is not one of"), std::string::npos) << bad.out;
 }
