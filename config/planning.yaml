@@ -21,7 +21,9 @@ foothold_search:
   stance_cost: 0.05             # m per m of the feet sideways off the ideal stance (ours; 0 = the paper)
   yaw_cost: 0.05                # m per rad of heading change between stances (ours; 0 = the paper)
   sync_cost: 0.5                # m per m of difference between two swing feet's steps (ours; 0 = the paper)
-  min_clearance: 0.03           # m, a touchdown lies this far inside its region (ours: the swing TO's and MPC's margin)
+  min_clearance: 0.02           # m, a touchdown lies this far inside its region (ours: the swing TO's margin;
+                                # 0.03 left the Go2 no candidate on the small superpixel regions of
+                                # stones, beams and landings: plans 'out of reach', the robot stood)
   heuristic_weight: 1.2         # 1 = the paper's A* (optimal); > 1 = weighted A*, cost <= w x optimal
                                 # (ours: a tiled floor has so many equal-cost stances that w = 1
                                 # needs ~10^4 expansions per metre; 1.2 needs ~10^2)
