@@ -27,11 +27,16 @@ const Crossing kCrossings[] = {
     {"anymal_c", "stairs"},
     {"anymal_c", "rubble"},
     {"anymal_c", "balance_beam"},
+    {"anymal_c", "sparse_stepping_stones"},
     {"anymal_c", "winding_balance_beam"},
     {"go2", "ramp"},
+    {"go2", "stairs"},
     {"go2", "rubble"},
     {"go2", "balance_beam"},
     {"go2", "ramped_balance_beam"},
+    {"go2", "ramped_stepping_stones"},
+    {"go2", "sparse_stepping_stones"},
+    {"go2", "obstructed_balance_beam"},
     {"go2", "winding_balance_beam"},
 };
 
