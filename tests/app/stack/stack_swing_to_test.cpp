@@ -1,29 +1,27 @@
-// The planner's own walk through the wired stack (walking.reference: swing_to): the foothold
-// planner's stances on the world's exact planar regions (region_source: world), each stance
-// transition optimised by the swing TO (Ipopt), assembled into the MPC's reference and tracked
-// by the MPC (50 Hz) and the WBC (1 kHz) in the MuJoCo simulation: config/stack_stepping_stones.yaml,
-// the Go2 on the ramped stepping stones world (up the 9 degree ramp, over 21 stones of 6.7 cm
-// radius 0.15 m above the pit, onto the goal platform). Asserted: the trial's success within its
-// time limit, no monitor trigger, every reference made of converged transitions only; and, with
-// the authors' planner parameters, a safe stop before the stones.
+// The planner's own walk through the wired stack (method quadpips): the foothold planner's stances
+// on the perceived planar regions (egocan -> superpixels -> regions, the steppability network),
+// each stance transition optimised by the swing TO (Ipopt), assembled into the MPC's reference
+// and tracked by the MPC (50 Hz) and the WBC (1 kHz) in the MuJoCo simulation:
+// config/stack_stepping_stones.yaml, the Go2 on the ramped stepping stones world (up the 9 degree
+// ramp, over 21 stones of 6.7 cm radius 0.15 m above the pit, onto the goal platform) with the
+// robot's one planner file. Asserted: the trial's success within its time limit, no monitor
+// trigger, every reference made of converged transitions only.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <string>
 
 #include "cli/stack_config.hpp"
+#include "common/testing/subprocess.hpp"
 #include "stack/stack.hpp"
 
 namespace quadpips::app {
 namespace {
 
-std::string src(const std::string& rel) {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return std::string(s ? s : ".") + "/" + rel;
-}
+using quadpips::testing::source_path;
 
 TEST(StackSwingTo, Go2CrossesTheRampedSteppingStonesOnTheSwingToReference) {
-  cli::StackConfig c = cli::load_stack_config(src("config/stack_stepping_stones.yaml"));
+  cli::StackConfig c = cli::load_stack_config(source_path("config/stack_stepping_stones.yaml"));
   c.report_dir.clear();
   Stack s(c);
   s.run();
@@ -39,29 +37,9 @@ TEST(StackSwingTo, Go2CrossesTheRampedSteppingStonesOnTheSwingToReference) {
   EXPECT_NE(r.summary.find(", 0 of them late"), std::string::npos) << "continuations keep their times\n" << r.summary;
 }
 
-// The same walk with the authors' planning.yaml: its parameters stop the Go2 on the landing
-// before the stones (planning_stepping_stones.yaml's header says why); it must stand, not fall.
-TEST(StackSwingTo, WithTheAuthorsPlannerParametersTheGo2StopsSafelyBeforeTheStones) {
-  cli::StackConfig c = cli::load_stack_config(src("config/stack_stepping_stones.yaml"));
-  c.report_dir.clear();
-  c.planning_yaml = src("config/planning.yaml");
-  c.duration_s = 30.0;
-  Stack s(c);
-  s.run();
-  const StackReport r = s.report();
-  msg::GroundTruth gt;
-  ASSERT_TRUE(s.hal().ground_truth(gt));
-  const auto& p = gt.world_T_base.translation;
-  std::printf("%sbase at (%.3f, %.3f, %.3f) after 30 s\n", r.summary.c_str(), p[0], p[1], p[2]);
-  EXPECT_EQ(r.outcome, "running") << r.summary;
-  EXPECT_EQ(r.monitor_triggers, 0u) << r.summary;
-  EXPECT_GT(p[0], 1.0) << "up the ramp";
-  EXPECT_LT(p[0], 2.2) << "not over the stones";
-}
-
 // Ipopt in the loop keeps the deterministic mode bit-identical run to run.
 TEST(StackSwingTo, SameInputsGiveBitIdenticalTrials) {
-  cli::StackConfig c = cli::load_stack_config(src("config/stack_stepping_stones.yaml"));
+  cli::StackConfig c = cli::load_stack_config(source_path("config/stack_stepping_stones.yaml"));
   c.report_dir.clear();
   c.duration_s = 6.0;
   Stack a(c), b(c);
