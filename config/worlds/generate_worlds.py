@@ -2,6 +2,8 @@
 """Writes every benchmark world of config/worlds/<robot>/ (schema: README.md).
 
     /usr/bin/python3 config/worlds/generate_worlds.py      # from the repository root
+    /usr/bin/python3 config/worlds/generate_worlds.py --variant 7 --out /tmp/worlds_v7
+                                      # unseen layouts: another draw of every random layout
 
 The worlds are sized for ANYmal C from the paper's figures (../shared/PARAMETERS.md) and scaled by
 S = 0.6 for the Go2, except where a size follows the robot's own stance (the stance widths and
@@ -9,12 +11,19 @@ lengths below); the Go2's six hardware terrains are the paper's real dimensions.
 layouts (rubble, pegboard, sparse stepping stones, stone jitter) come from seeded generators,
 so running this again rewrites the same files byte for byte. Only the standard library is used.
 """
+import argparse
 import math
 import os
 import random
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TRIAL = {"start_xy": 0.03, "start_yaw": 0.05}
+VARIANT = 0  # --variant N: another draw of the random layouts (0: the benchmark's own)
+
+
+def layout_rng(base):
+    """The seeded generator of one random layout; a variant draws a different one."""
+    return random.Random(base if VARIANT == 0 else base * 1000003 + VARIANT)
 
 # Per robot: scale of the paper's ANYmal sizes, and stance figures of the robot itself
 # (nominal feet from the robot YAML / URDF: ANYmal C x +-0.396, y +-0.301; Go2 x +-0.193, y +-0.142).
@@ -141,7 +150,7 @@ def stairs(p):
 
 def rubble(p):
     s = p["s"]
-    rng = random.Random(3)
+    rng = layout_rng(3)
     w = World("rubble", (0, 0, 0), (5.0 * s, 0, 0.25),
               note="100 boxes of %.2f-%.2f m, tilted up to +-0.25 rad, tops %.3f-%.3f m over the ground." %
                    (0.30 * s, 0.45 * s, 0.02 * s, 0.10 * s))
@@ -161,7 +170,7 @@ def rubble(p):
 
 def pegboard(p):
     s = p["s"]
-    rng = random.Random(4)
+    rng = layout_rng(4)
     pitch = 0.3 * s
     x0 = 1.0 * s
     w = World("pegboard", (0, 0, 0), (x0 + 10 * pitch + 0.9 * s, 0, 0.25),
@@ -253,7 +262,7 @@ def ramped_stepping_stones(p):
     s = p["s"]
     h = 0.25 * s
     pitch = 0.35 * s
-    rng = random.Random(8)
+    rng = layout_rng(8)
     w, x0, x1 = raised_pit_world("ramped_stepping_stones", p, 7 * pitch, h, 1.0 * s,
                                  note="A ramp up to 21 cylinders of radius %.3f m (7 rows x 3 columns, jittered)\n"
                                       "at %.3f m over the pit." % (0.112 * s, h))
@@ -268,7 +277,7 @@ def ramped_stepping_stones(p):
 def sparse_stepping_stones(p):
     s = p["s"]
     size = 0.15 * s
-    rng = random.Random(9)
+    rng = layout_rng(9)
     w, x0, x1 = pit_world("sparse_stepping_stones", p, 20 * size, time_limit=120.0,
                           note="164 stones of %.3f m on a %.3f m pitch: a random subset of a 20 x 20 grid over the pit." %
                                (size, size))
@@ -401,15 +410,24 @@ HARDWARE = [hw_single_platform, hw_double_platform, hw_ramped_single_platform, h
 
 
 def main():
+    global VARIANT
+    ap = argparse.ArgumentParser(description="Writes the benchmark worlds of every robot.")
+    ap.add_argument("--variant", type=int, default=0,
+                    help="another draw of the random layouts (rubble, pegboard, stones); 0: the benchmark's own")
+    ap.add_argument("--out", default=HERE, help="directory of the <robot>/<world>.yaml files (default: beside this script)")
+    args = ap.parse_args()
+    if args.variant < 0:
+        ap.error("--variant must be >= 0")
+    VARIANT = args.variant
     for robot, p in ROBOTS.items():
-        d = os.path.join(HERE, robot)
+        d = os.path.join(args.out, robot)
         os.makedirs(d, exist_ok=True)
         makers = BENCHMARK + (HARDWARE if robot == "go2" else [])
         for make in makers:
             w = make(p)
             with open(os.path.join(d, w.name + ".yaml"), "w") as f:
                 f.write(w.text(robot))
-        print("%s: %d worlds" % (robot, len(makers)))
+        print("%s: %d worlds in %s" % (robot, len(makers), d))
 
 
 if __name__ == "__main__":
