@@ -85,8 +85,8 @@ TEST(FootholdSearchConfig, BadFilesNameTheKey) {
   e = load_error(replace(text, "gait: standing_trot", "reach_frame: sideways\n  gait: standing_trot"));
   EXPECT_NE(e.find("foothold_search.reach_frame"), std::string::npos) << e;
   EXPECT_FALSE(go2().reach_at_touchdown) << "the paper's lift-off reach by default";
-  const auto stones = FootholdSearchParams::load(scenes::planning_config_path().substr(0, scenes::planning_config_path().size() - 5) +
-                                                     "_stepping_stones.yaml", "go2");
+  const auto stones = FootholdSearchParams::from_config(
+      config::Node::load_string(replace(text, "gait: standing_trot", "reach_frame: touchdown\n  gait: static_walk"), "planning.yaml"), "go2");
   EXPECT_TRUE(stones.reach_at_touchdown);
   EXPECT_EQ(stones.gait, Gait::kStaticWalk);
 }
