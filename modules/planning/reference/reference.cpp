@@ -21,7 +21,7 @@ double smoothstep(double s) {
 }  // namespace
 
 bool assemble(std::span<const swing_to::TransitionResult> tr, TimeNs t_start, const ReferenceConfig& cfg,
-              msg::ReferenceTrajectory& out, AssemblyReport& report) noexcept {
+              msg::ReferenceTrajectory& out, AssemblyReport& report, std::size_t new_plan_at) noexcept {
   out.valid = false;
   out.count = 0;
   out.t_sample = t_start;
@@ -38,7 +38,8 @@ bool assemble(std::span<const swing_to::TransitionResult> tr, TimeNs t_start, co
       report.request.ipopt_status = tr[j].ipopt_status;
       return false;
     }
-    if (tr[j].transition != tr[0].transition + j) {
+    const std::size_t first = j >= new_plan_at && new_plan_at > 0 ? new_plan_at : 0;  // where j's plan starts in tr
+    if (tr[j].transition != tr[first].transition + (j - first)) {
       report.status = AssemblyStatus::kNotContiguous;
       report.transition = tr[j].transition;
       return false;

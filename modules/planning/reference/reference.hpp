@@ -45,8 +45,11 @@ struct AssemblyReport {
 
 // Concatenates consecutive transitions starting at t_start (the reference's t_sample). False
 // (and out.valid = false) when empty, when a transition is not ok() or they are not consecutive.
+// new_plan_at > 0: the transitions from that index on belong to a newer plan that goes on from
+// the stance the earlier ones end at (a receding plan), numbered from its own stance 0; each run
+// must be consecutive in its own plan's numbering.
 bool assemble(std::span<const swing_to::TransitionResult> transitions, TimeNs t_start, const ReferenceConfig& cfg,
-              msg::ReferenceTrajectory& out, AssemblyReport& report) noexcept;
+              msg::ReferenceTrajectory& out, AssemblyReport& report, std::size_t new_plan_at = 0) noexcept;
 
 // The reference's contact schedule as the gait's external sequence (absolute seconds, the
 // reference's clock): one mode per change of the knots' contact flags.

@@ -117,6 +117,27 @@ TEST(ReferenceAssembly, RefusesAFailedTransitionAndAsksForAnotherPlan) {
   EXPECT_FALSE(assemble(std::span<const TransitionResult>(), 0, ReferenceConfig{}, *ref, rep));
 }
 
+// A receding plan: the last transition of one plan re-stated, then a newer plan numbered from
+// its own stance 0. Refused without saying where the newer plan begins, and a run out of order
+// within either plan is still refused.
+TEST(ReferenceAssembly, AcceptsTheSeamOfARecedingPlanWhereItIsNamed) {
+  const Solved& s = solved();
+  std::vector<TransitionResult> r{s.results[3], s.results[0], s.results[1]};
+  r[0].transition = 7;
+  auto ref = std::make_unique<msg::ReferenceTrajectory>();
+  AssemblyReport rep;
+  EXPECT_FALSE(assemble(r, 0, ReferenceConfig{}, *ref, rep));
+  EXPECT_EQ(rep.status, AssemblyStatus::kNotContiguous);
+  EXPECT_EQ(rep.transition, 0u);
+  ASSERT_TRUE(assemble(r, 0, ReferenceConfig{}, *ref, rep, 1));
+  EXPECT_TRUE(ref->valid);
+  EXPECT_EQ(rep.status, AssemblyStatus::kOk);
+  std::swap(r[1], r[2]);
+  EXPECT_FALSE(assemble(r, 0, ReferenceConfig{}, *ref, rep, 1));
+  EXPECT_EQ(rep.status, AssemblyStatus::kNotContiguous);
+  EXPECT_EQ(rep.transition, 0u);
+}
+
 TEST(ReferenceAssembly, ManyTransitionsAreStridedIntoTheFixedCapacity) {
   const Solved& s = solved();
   std::vector<TransitionResult> r;
