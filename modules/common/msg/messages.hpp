@@ -225,6 +225,9 @@ enum class PlanStatus : std::uint8_t { kNone = 0, kReachedGoal, kPartial, kNoPla
 struct FootholdPlan {
   TimeNs t_sample = 0;
   PlanStatus status = PlanStatus::kNone;
+  // A continuation (ReplanRequest::continuation): the request's t_sample; its stances[0] is the
+  // previous plan's last stance. 0: planned from the measured stance.
+  TimeNs continues = 0;
   std::uint32_t count = 0;
   std::array<Stance, kMaxStances> stances{};
 };
@@ -262,6 +265,11 @@ struct ReplanRequest {
   ReplanCause cause = ReplanCause::kNone;
   std::uint32_t transition = 0;  // kSwingToFailed: stance index i of the failed i -> i + 1
   std::int32_t ipopt_status = 0;  // kSwingToFailed: Ipopt's ApplicationReturnStatus
+  // kReferenceCompleted ahead of time: plan on from the stance the current reference ends at
+  // (end; before: the stance ahead of it, whose step fixes the next swing set), so that the
+  // reference goes on without a stop.
+  bool continuation = false;
+  Stance before{}, end{};
 };
 
 // ---------------------------------------------------------------- control

@@ -696,42 +696,75 @@ struct FootholdSearch::Impl {
 FootholdSearch::FootholdSearch(const FootholdSearchParams& params) : impl_(std::make_unique<Impl>(params)) {}
 FootholdSearch::~FootholdSearch() = default;
 
+namespace {
+// The steppable region whose polygon contains the contact point f (within 5 cm of its plane),
+// else the nearest region centroid within 10 cm, else kNoRegion; its normal in *normal.
+std::uint32_t region_under(const msg::PlanarRegions& regions, const Vec3& f, Vec3* normal) {
+  const std::uint32_t n = std::min<std::uint32_t>(regions.count, msg::kMaxRegions);
+  std::uint32_t id = msg::kNoRegion;
+  double nearest = 0.10;
+  *normal = Vec3::UnitZ();
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const msg::PlanarRegion& r = regions.regions[i];
+    const msg::Quatd& q = r.world_T_region.rotation;
+    const math::Pose pose{math::Quat(q[0], q[1], q[2], q[3]).normalized(), to_vec(r.world_T_region.translation)};
+    const Vec3 local = pose.inverse() * f;
+    if (std::abs(local.z()) <= 0.05 && inside_convex(r, local.x(), local.y())) {
+      *normal = to_vec(r.normal).normalized();
+      return r.id;
+    }
+    const double d = (f - pose.translation).norm();
+    if (d < nearest) {
+      nearest = d;
+      id = r.id;
+      *normal = to_vec(r.normal).normalized();
+    }
+  }
+  return id;
+}
+}  // namespace
+
 msg::Stance FootholdSearch::start_stance(const msg::PlanarRegions& regions, const msg::BaseState& state) const {
   msg::Stance s;
-  const std::uint32_t n = std::min<std::uint32_t>(regions.count, msg::kMaxRegions);
   for (std::size_t leg = 0; leg < kLegs; ++leg) {
     s.in_contact[leg] = true;
-    s.region[leg] = msg::kNoRegion;
     const Vec3 centre = to_vec(state.foot_position[leg]);
-    const Vec3 f = centre - impl_->p.foot_radius * Vec3::UnitZ();  // contact point (world z until a region is found)
-    double nearest = 0.10;
-    Vec3 region_normal = Vec3::UnitZ();
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const msg::PlanarRegion& r = regions.regions[i];
-      const msg::Quatd& q = r.world_T_region.rotation;
-      const math::Pose pose{math::Quat(q[0], q[1], q[2], q[3]).normalized(), to_vec(r.world_T_region.translation)};
-      const Vec3 local = pose.inverse() * f;
-      if (std::abs(local.z()) <= 0.05 && inside_convex(r, local.x(), local.y())) {
-        s.region[leg] = r.id;
-        region_normal = to_vec(r.normal).normalized();
-        break;
-      }
-      const double d = (f - pose.translation).norm();
-      if (d < nearest) {
-        nearest = d;
-        s.region[leg] = r.id;
-        region_normal = to_vec(r.normal).normalized();
-      }
-    }
+    // Contact point: world z until a region is found, then along its normal.
+    Vec3 region_normal;
+    s.region[leg] = region_under(regions, centre - impl_->p.foot_radius * Vec3::UnitZ(), &region_normal);
     s.foot[leg] = to_arr(centre - impl_->p.foot_radius * region_normal);
   }
   s.torso = state.world_T_base;
   return s;
 }
 
+msg::Stance FootholdSearch::start_stance(const msg::PlanarRegions& regions, const msg::Stance& planned) const {
+  msg::Stance s = planned;
+  for (std::size_t leg = 0; leg < kLegs; ++leg) {
+    s.in_contact[leg] = true;
+    Vec3 region_normal;
+    s.region[leg] = region_under(regions, to_vec(planned.foot[leg]), &region_normal);
+  }
+  return s;
+}
+
+int FootholdSearch::phase_after(const msg::Stance& from, const msg::Stance& to) const {
+  if (impl_->p.acyclic) return -1;
+  std::uint8_t moved = 0;
+  for (std::size_t leg = 0; leg < kLegs; ++leg) {
+    if ((to_vec(to.foot[leg]) - to_vec(from.foot[leg])).norm() > 1e-6) moved |= leg_bit(leg);
+  }
+  const SwingCycle& c = impl_->cycle;
+  for (std::uint8_t i = 0; i < c.count; ++i) {
+    if (c.sets[i] == moved) return (i + 1) % c.count;
+  }
+  return -1;
+}
+
 const msg::FootholdPlan& FootholdSearch::step(const msg::PlanarRegions& regions, const msg::BaseState& state,
                                               const msg::TorsoPath& torso) {
   msg::FootholdPlan& out = impl_->out;
+  out.continues = 0;
   if (!state.valid || !torso.valid) {
     impl_->stats = FootholdSearchStats{};
     impl_->stats.outcome = state.valid ? FootholdOutcome::kNoLocalGoal : FootholdOutcome::kBadStart;
@@ -746,6 +779,28 @@ const msg::FootholdPlan& FootholdSearch::step(const msg::PlanarRegions& regions,
   req.final_goal = torso.reached_goal;
   impl_->plan(regions, req, out);
   out.t_sample = std::max({regions.t_sample, state.t_sample, torso.t_sample});
+  return out;
+}
+
+const msg::FootholdPlan& FootholdSearch::continue_from(const msg::PlanarRegions& regions, const msg::ReplanRequest& request,
+                                                       const msg::TorsoPath& torso) {
+  msg::FootholdPlan& out = impl_->out;
+  out.continues = request.t_sample;
+  if (!torso.valid) {
+    impl_->stats = FootholdSearchStats{};
+    impl_->stats.outcome = FootholdOutcome::kNoLocalGoal;
+    out.count = 0;
+    out.status = msg::PlanStatus::kNoPlan;
+    out.t_sample = torso.t_sample;
+    return out;
+  }
+  FootholdRequest req;
+  req.start = start_stance(regions, request.end);
+  req.local_goal = torso.local_goal;
+  req.final_goal = torso.reached_goal;
+  req.first_phase = phase_after(request.before, request.end);
+  impl_->plan(regions, req, out);
+  out.t_sample = std::max(regions.t_sample, torso.t_sample);
   return out;
 }
 

@@ -207,6 +207,15 @@ class FootholdSearch {
   const msg::FootholdPlan& step(const msg::PlanarRegions& regions, const msg::BaseState& state,
                                 const msg::TorsoPath& torso);
 
+  // Receding plans (ours): answers a continuation request (ReplanRequest::continuation) by
+  // planning on from request.end, the last stance of the plan being executed, so that the
+  // reference goes on without a stop. Its feet keep their positions (they will be there) and take
+  // the regions of `regions` that contain them (as start_stance); the first swing set is the one
+  // after the step request.before -> request.end; plan.continues = request.t_sample. The returned
+  // plan is valid until the next call.
+  const msg::FootholdPlan& continue_from(const msg::PlanarRegions& regions, const msg::ReplanRequest& request,
+                                         const msg::TorsoPath& torso);
+
   // Plans from an explicit start stance. out.stances[0] is the start; every later stance is a
   // full stance with its nominal torso pose. out.status: kReachedGoal; kPartial when a budget
   // ran out (the best partial plan toward q_LG: least distance, then least cost); kNoPlan when
@@ -218,6 +227,12 @@ class FootholdSearch {
   // radius along the region normal, or world z) on the steppable region whose polygon contains it
   // (within 5 cm of the plane), else the nearest region centroid within 10 cm, else kNoRegion.
   msg::Stance start_stance(const msg::PlanarRegions& regions, const msg::BaseState& state) const;
+  // A planned stance's footholds (contact points) on the regions of `regions` that contain them,
+  // by the same rule; positions and torso unchanged.
+  msg::Stance start_stance(const msg::PlanarRegions& regions, const msg::Stance& planned) const;
+  // The index into swing_cycle(gait, false) of the swing set after the step from -> to (the feet
+  // that moved), or -1 when that step is not one of the cycle's (acyclic: -1).
+  int phase_after(const msg::Stance& from, const msg::Stance& to) const;
 
   void set_gait(Gait gait);
   void set_acyclic(bool acyclic);

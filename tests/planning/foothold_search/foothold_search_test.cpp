@@ -568,6 +568,60 @@ TEST(FootholdSearch, StepUsesTheBaseStateAndTheTorsoPath) {
   }
 }
 
+// Receding plans: a continuation starts at the executed plan's last stance (its feet where the
+// reference leaves them, on the regions of the newer region message, whatever their ids), goes
+// on with the swing set after the last step, and says which request it answers.
+TEST(FootholdSearch, ContinuationPlansOnFromTheLastStanceWithTheNextSwingSet) {
+  for (int first = 0; first < 2; ++first) {
+    Flat f;
+    FootholdSearch s(f.p);
+    msg::FootholdPlan head;
+    f.req.first_phase = first;
+    f.req.local_goal = scenes::pose_xy_yaw(0.45, 0.0, f.p.nominal_torso_height, 0.0);
+    s.plan(f.sc->regions, f.req, head);
+    ASSERT_GE(head.count, 3u) << describe(s.stats().outcome);
+    const msg::Stance& before = head.stances[head.count - 2];
+    const msg::Stance& end = head.stances[head.count - 1];
+
+    msg::PlanarRegions renumbered = f.sc->regions;  // the next region message: other ids
+    for (std::uint32_t i = 0; i < renumbered.count; ++i) renumbered.regions[i].id += 1000;
+    msg::ReplanRequest q;
+    q.t_sample = 77;
+    q.cause = msg::ReplanCause::kReferenceCompleted;
+    q.continuation = true;
+    q.before = before;
+    q.end = end;
+    msg::TorsoPath torso;
+    torso.valid = true;
+    torso.count = 1;
+    torso.t_sample = 70;
+    torso.local_goal = scenes::pose_xy_yaw(0.9, 0.0, f.p.nominal_torso_height, 0.0);
+    const msg::FootholdPlan& tail = s.continue_from(renumbered, q, torso);
+    EXPECT_EQ(tail.continues, 77);
+    ASSERT_GE(tail.count, 2u) << describe(s.stats().outcome);
+    EXPECT_EQ(tail.status, msg::PlanStatus::kReachedGoal);
+    for (std::size_t leg = 0; leg < 4; ++leg) {
+      EXPECT_EQ(tail.stances[0].foot[leg], end.foot[leg]) << "leg " << leg;
+      EXPECT_EQ(tail.stances[0].region[leg], end.region[leg] + 1000) << "leg " << leg;
+    }
+    // The last step of the head moved one diagonal; the continuation's first moves the other.
+    const int next = s.phase_after(before, end);
+    ASSERT_GE(next, 0);
+    EXPECT_EQ(next, (s.phase_after(head.stances[head.count - 3], before) + 1) % 2);
+    FootholdRequest req;
+    req.start = tail.stances[0];
+    req.local_goal = torso.local_goal;
+    const check::Report rep = check::check_plan(renumbered, f.p, req, tail);
+    EXPECT_EQ(rep.error, "");
+    EXPECT_EQ(rep.first_phase, next);
+    // A plan from the measured state is no continuation.
+    msg::BaseState state;
+    state.valid = true;
+    for (std::size_t leg = 0; leg < 4; ++leg) state.foot_position[leg] = end.foot[leg];
+    EXPECT_EQ(s.step(renumbered, state, torso).continues, 0);
+  }
+}
+
 TEST(FootholdSearch, SwitchingGaitAndAcyclicAtRunTime) {
   Flat f;
   FootholdSearch s(f.p);
