@@ -570,7 +570,8 @@ struct FootholdSearchTask final : Task {
       }
       served = request.t_sample;
     }
-    const msg::FootholdPlan& plan = search.step(regions, state, torso);
+    const msg::FootholdPlan& plan =
+        on_request && request.continuation ? search.continue_from(regions, request, torso) : search.step(regions, state, torso);
     ++plans;
     last_status = plan.status;
     last_count = plan.count;
@@ -604,7 +605,9 @@ struct WorldRegionsTask final : Task {
 // its first `transitions` stance transitions, one Ipopt subproblem each, chained from the
 // measured state and assembled. Stop-and-go: each reference starts where the previous one left
 // the robot standing; with walking.continuous the plan's next stances continue the reference
-// before it ends (extend()), so the robot stops only when a plan runs out. A failed transition is never handed on: the converged ones before it are
+// before it ends (extend()), and once they run out a plan made from the stance the reference
+// ends at (receding(): the planner's continue_from) goes on from there, so the robot stops only
+// when no plan continues it. A failed transition is never handed on: the converged ones before it are
 // (if any), and a ReplanRequest names the transition and Ipopt's status; with none converged
 // the robot keeps standing until a newer plan. Tipping off the reference drops it (the MPC holds
 // the stance). Ipopt allocates: this row is the planner's low-priority rate group.
@@ -625,6 +628,11 @@ struct SwingToTask final : Task {
   std::unique_ptr<msg::FootholdPlan> plan = std::make_unique<msg::FootholdPlan>();
   std::unique_ptr<msg::PlanarRegions> regions = std::make_unique<msg::PlanarRegions>();
   std::unique_ptr<msg::ReferenceTrajectory> ref = std::make_unique<msg::ReferenceTrajectory>();
+  std::unique_ptr<msg::ReferenceTrajectory> next_ref = std::make_unique<msg::ReferenceTrajectory>();  // extend()
+  std::unique_ptr<msg::FootholdPlan> next_plan = std::make_unique<msg::FootholdPlan>();  // receding()
+  std::unique_ptr<msg::PlanarRegions> next_regions = std::make_unique<msg::PlanarRegions>();
+  TimeNs continuation_asked = -1;  // the continuation request for the current plan's end (-1: none)
+  std::uint64_t receded = 0;       // plans continued onto without a stop
   msg::BaseState state{};
   msg::ControlStatus status{};
   bool active = false;
@@ -650,7 +658,7 @@ struct SwingToTask final : Task {
   // re-states the last transition (same knots, same times) and goes on from there; the MPC takes
   // it mid-transition without a seam. Nothing converged: the current reference runs out and the
   // robot stops to re-plan as in stop-and-go.
-  void extend(const TaskContext& c) {
+  void extend(const TaskContext& c, std::size_t new_plan_at = 0) {
     extended = true;
     const std::size_t m = std::min(transitions - 1, plan->count - 1 - plan_next);
     next[0] = results[used - 1];
@@ -665,12 +673,14 @@ struct SwingToTask final : Task {
     if (ok == 0) return;
     const TimeNs t_start = ref_start + static_cast<TimeNs>(used - 1) * from_seconds(to.config().horizon);
     planning::reference::AssemblyReport rep;
+    // Assembled aside: a refusal leaves the reference the MPC is tracking (and the monitor checks).
     if (!planning::reference::assemble(std::span<const planning::swing_to::TransitionResult>(next.data(), 1 + ok), t_start, rcfg,
-                                       *ref, rep)) {
+                                       *next_ref, rep, new_plan_at)) {
       ++failed;
       request(c, msg::ReplanCause::kSwingToFailed, rep.transition, rep.ipopt_status);
       return;
     }
+    ref.swap(next_ref);
     ref->from_rest = false;
     ch.reference.write(*ref, c.publish);
     ++references;
@@ -681,6 +691,45 @@ struct SwingToTask final : Task {
     ref_start = t_start;
     ref_end = ref->t_sample + from_seconds(ref->knots[ref->count - 1].t);
     extended = false;
+  }
+
+  // Receding plans: the current plan's stances are all in the reference. Once its second-to-last
+  // transition has begun, ask the planner to plan on from the stance the reference ends at; when
+  // the last transition begins, continue onto that plan (extend() from its stance 0). Later than
+  // half a transition the continuation would reach the MPC after the touch-down it re-states:
+  // give up and stop as in stop-and-go.
+  void receding(const TaskContext& c, TimeNs last_begins, TimeNs horizon) {
+    if (continuation_asked < 0) {
+      if (state.t_sample < last_begins - horizon || plan->count < 2) return;
+      msg::ReplanRequest q;
+      q.t_sample = state.t_sample;
+      q.cause = msg::ReplanCause::kReferenceCompleted;
+      q.continuation = true;
+      q.before = plan->stances[plan->count - 2];
+      q.end = plan->stances[plan->count - 1];
+      ch.replan.write(q, c.publish);
+      continuation_asked = q.t_sample;
+      return;
+    }
+    if (state.t_sample < last_begins) return;
+    if (state.t_sample > last_begins + horizon / 2) {
+      extended = true;
+      return;
+    }
+    if (ch.foothold_plan.read(c.read, *next_plan) == kNoLabel || next_plan->continues != continuation_asked ||
+        ch.plan_regions.read(c.read, *next_regions) == kNoLabel) {
+      return;  // not answered yet
+    }
+    if (next_plan->count < 2) {  // nothing to go on with: stop at the end of this one
+      extended = true;
+      return;
+    }
+    plan.swap(next_plan);
+    regions.swap(next_regions);
+    plan_next = 0;
+    continuation_asked = -1;
+    ++receded;
+    extend(c, 1);
   }
 
   void request(const TaskContext& c, msg::ReplanCause cause, std::uint32_t transition, std::int32_t ipopt) {
@@ -709,8 +758,15 @@ struct SwingToTask final : Task {
         return;
       }
       if (q.cause != msg::ReplanCause::kReferenceCompleted) {  // still on it
-        const TimeNs last_begins = ref_start + static_cast<TimeNs>(used - 1) * from_seconds(to.config().horizon);
-        if (continuous && !extended && plan_next + 1 < plan->count && state.t_sample >= last_begins) extend(c);
+        const TimeNs horizon = from_seconds(to.config().horizon);
+        const TimeNs last_begins = ref_start + static_cast<TimeNs>(used - 1) * horizon;
+        if (continuous && !extended) {
+          if (plan_next + 1 < plan->count) {
+            if (state.t_sample >= last_begins) extend(c);
+          } else {
+            receding(c, last_begins, horizon);
+          }
+        }
         return;
       }
       active = false;
@@ -718,7 +774,8 @@ struct SwingToTask final : Task {
     // Standing: ask the planner for a plan made from here (it plans on request, not at 20 Hz).
     const bool fresh = ch.foothold_plan.read(c.read, *plan) != kNoLabel && ch.plan_regions.read(c.read, *regions) != kNoLabel &&
                        plan->t_sample > ref_end;
-    if (!fresh || plan->count < 2) {  // none made since the robot stood again, or no step in it
+    continuation_asked = -1;
+    if (!fresh || plan->count < 2 || plan->continues != 0) {  // none made since the robot stood again, or no step in it
       request(c, msg::ReplanCause::kReferenceCompleted, 0, 0);
       return;
     }
@@ -1084,9 +1141,10 @@ StackReport Stack::report() const {
   if (s.swing_to) {
     const SwingToTask& w = *s.swing_to;
     r.references = w.references;
+    r.receding_plans = w.receded;
     r.swing_to_failures = w.failed;
     const std::uint64_t solved = std::max<std::uint64_t>(1, w.solved_transitions);
-    o << "swing_to: " << w.references << " references (" << w.continuations << " continuations) from " << w.solves << " plans, " << w.solved_transitions
+    o << "swing_to: " << w.references << " references (" << w.continuations << " continuations, " << w.receded << " onto a receding plan) from " << w.solves << " plans, " << w.solved_transitions
       << " transitions converged, " << w.failed << " failed, " << w.tipping << " dropped for tipping; Ipopt "
       << static_cast<double>(w.iterations) / static_cast<double>(solved) << " iterations and "
       << w.solve_ms_total / static_cast<double>(solved) << " ms per transition (max " << w.solve_ms_max << " ms)\n";
@@ -1152,6 +1210,7 @@ StackReport Stack::report() const {
   j["mpc_updates"] = r.mpc_updates;
   j["labelled_frames"] = r.labelled_frames;
   j["references"] = r.references;
+  j["receding_plans"] = r.receding_plans;
   j["swing_to_failures"] = r.swing_to_failures;
   r.report_json = j.dump(2);
   return r;

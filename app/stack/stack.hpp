@@ -52,6 +52,7 @@ struct StackReport {
   std::uint64_t mpc_updates = 0;
   std::uint64_t labelled_frames = 0;   // depth frames the steppability network labelled
   std::uint64_t references = 0;         // swing-TO references published (walking.reference: swing_to)
+  std::uint64_t receding_plans = 0;     // plans the reference went on onto without a stop (continuous)
   std::uint64_t swing_to_failures = 0;  // plans whose swing TO failed (a transition did not converge)
   std::uint64_t recorded_drops = 0;  // records the recorder lost (record: set)
   bool replay_identical = false;     // hal: replay: every command bit-identical to the log's

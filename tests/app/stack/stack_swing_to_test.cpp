@@ -33,7 +33,7 @@ TEST(StackSwingTo, Go2CrossesTheRampedSteppingStonesOnTheSwingToReference) {
   EXPECT_GE(r.references, 15u) << r.summary;
   EXPECT_NE(r.summary.find(" 0 dropped for tipping"), std::string::npos) << r.summary;
   // walking.continuous: most references continue the previous one mid-transition.
-  EXPECT_EQ(r.summary.find("(0 continuations)"), std::string::npos) << r.summary;
+  EXPECT_EQ(r.summary.find("(0 continuations,"), std::string::npos) << r.summary;
   EXPECT_NE(r.summary.find(", 0 of them late"), std::string::npos) << "continuations keep their times\n" << r.summary;
 }
 
