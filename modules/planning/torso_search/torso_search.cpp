@@ -305,7 +305,9 @@ struct TorsoSearch::Impl {
     }
     goal_pos = pos_of_node(goal_node);
     goal_yaw = yaw_of_node(goal_node);
-    const bool goal_in_radius = (goal_pos - goal_xy).head<2>().norm() <= goal.radius;
+    // The goal is one edge beyond the goal node at most (the floor at the goal itself may be out
+    // of view, or merged into a node a node spacing away): then the path ends over the goal.
+    const bool goal_in_radius = (goal_pos - goal_xy).head<2>().norm() <= std::max(goal.radius, p.max_edge_distance);
 
     // A*.
     ++gen;
@@ -420,10 +422,25 @@ struct TorsoSearch::Impl {
         path.poses[i] = to_pose_data(torso_orientation(normal[s], yaw_of_node(n)), pos[s]);
       }
     }
+    path.reached_goal = stats.status == TorsoSearchStatus::kReachedGoal && !stats.truncated;
+    if (path.reached_goal) end_on_the_goal(goal, end, path.poses[keep - 1]);
     path.count = static_cast<std::uint32_t>(keep);
     path.local_goal = path.poses[keep - 1];
     path.valid = keep >= 2;
-    path.reached_goal = stats.status == TorsoSearchStatus::kReachedGoal && !stats.truncated;
+  }
+
+  // The goal node stands for the regions merged into it (the torso over the first one's
+  // centroid), up to one edge from the goal: a walk that ends within the foothold search's
+  // tolerance of it can end outside the goal's radius and never get nearer (the floor at the goal
+  // may be out of view, under the robot). The path ends over the goal itself, on the plane of the
+  // goal node's torso; the foothold search puts the feet on the regions around it.
+  void end_on_the_goal(const msg::GoalCommand& goal, std::int32_t node, msg::PoseData& last) const {
+    if (node == start_node()) return;
+    const Vec3& n = normal[static_cast<std::uint32_t>(node) / n_yaw];
+    if (!(n.z() > 1e-3)) return;
+    const Vec3& at = pos_of_node(node);
+    const double z = at.z() - (n.x() * (goal.x - at.x()) + n.y() * (goal.y - at.y())) / n.z();
+    last.translation = {goal.x, goal.y, z};
   }
 };
 

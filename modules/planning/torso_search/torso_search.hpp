@@ -45,8 +45,9 @@ struct TorsoSearchParams {
 
 enum class TorsoSearchStatus : std::uint8_t {
   kNone = 0,
-  kReachedGoal,      // path to the goal node, which lies within the goal radius of the goal
-  kLocalGoal,        // path to the goal node, but the goal itself is farther (outside the radius
+  kReachedGoal,      // path to the goal node, which lies within the goal radius or one edge
+                     // (max_edge_distance) of the goal; the path ends over the goal itself
+  kLocalGoal,        // path to the goal node, but the goal itself is farther (beyond one edge
                      // or off the regions): q_LG is the best local waypoint
   kGoalUnreachable,  // every node reachable from the start was expanded; none is the goal node:
                      // the path leads to the reachable node nearest the goal

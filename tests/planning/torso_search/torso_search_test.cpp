@@ -159,7 +159,7 @@ std::unique_ptr<msg::PlanarRegions> random_regions(std::uint32_t seed, int count
 }
 
 TEST(TorsoSearch, CostEqualsDijkstraOnTheExplicitGraph) {
-  int reached = 0, unreachable = 0;
+  int reached = 0, unreachable = 0, over_goals = 0;
   for (std::uint32_t seed = 0; seed < 40; ++seed) {
     TorsoSearchParams p = go2();
     p.local_search_radius = seed % 2 == 0 ? 0.0 : 1.5;
@@ -182,12 +182,18 @@ TEST(TorsoSearch, CostEqualsDijkstraOnTheExplicitGraph) {
                   s.stats().status == TorsoSearchStatus::kLocalGoal)
           << "seed " << seed << ": " << to_string(s.stats().status);
       EXPECT_NEAR(s.stats().path_cost, o.cost, 1e-9) << "seed " << seed;
-      EXPECT_LT((pos_of(path.local_goal) - o.nodes[o.goal].p).norm(), 1e-9) << "seed " << seed;
+      // q_LG: the goal node, or over the goal itself where the goal lies on the goal node's region.
+      const bool over_goal = path.reached_goal && std::hypot(path.local_goal.translation[0] - goal.x,
+                                                             path.local_goal.translation[1] - goal.y) < 1e-9;
+      over_goals += over_goal ? 1 : 0;
+      if (!over_goal) {
+        EXPECT_LT((pos_of(path.local_goal) - o.nodes[o.goal].p).norm(), 1e-9) << "seed " << seed;
+      }
       // The returned poses realise that cost (flat regions: the pose yaw is the node yaw).
       double c = 0;
       for (std::uint32_t i = 1; i < path.count; ++i) {
-        c += (pos_of(path.poses[i]) - pos_of(path.poses[i - 1])).norm() +
-             p.yaw_weight * std::abs(wrap(yaw_of(path.poses[i]) - yaw_of(path.poses[i - 1])));
+        const Eigen::Vector3d at = i + 1 == path.count ? o.nodes[o.goal].p : pos_of(path.poses[i]);
+        c += (at - pos_of(path.poses[i - 1])).norm() + p.yaw_weight * std::abs(wrap(yaw_of(path.poses[i]) - yaw_of(path.poses[i - 1])));
       }
       EXPECT_NEAR(c, o.cost, 1e-6) << "seed " << seed;
     } else {
@@ -198,7 +204,7 @@ TEST(TorsoSearch, CostEqualsDijkstraOnTheExplicitGraph) {
       EXPECT_FALSE(path.reached_goal);
     }
   }
-  std::printf("torso oracle: %d reached, %d unreachable\n", reached, unreachable);
+  std::printf("torso oracle: %d reached (%d ending over the goal), %d unreachable\n", reached, over_goals, unreachable);
   EXPECT_GE(reached, 15);
   EXPECT_GE(unreachable, 2);
 }
@@ -242,6 +248,48 @@ TEST(TorsoSearch, FlatGroundPathIsStraightAndEndsInsideTheLocalRadius) {
   EXPECT_TRUE(path.reached_goal);
   EXPECT_LT(std::hypot(path.local_goal.translation[0] - sc->goal.x, path.local_goal.translation[1] - sc->goal.y),
             sc->goal.radius);
+}
+
+// The goal node stands for its regions by one centroid, near the goal but not at it: the path
+// ends over the goal, on the plane of the goal node's torso, whether or not a region under the
+// goal was seen (the robot stood 0.33 m from a rubble goal, every plan 'reached').
+TEST(TorsoSearch, EndsOverTheGoalNotOverTheGoalNodesCentroid) {
+  const TorsoSearchParams p = go2();
+  for (const double size : {0.5, 0.3}) {
+    auto r = std::make_unique<msg::PlanarRegions>();
+    scenes::add_rect(*r, 0.0, 0.0, 0.0, 0.0, 0.3, 0.3);      // under the start
+    scenes::add_rect(*r, 0.35, 0.0, 0.02, 0.0, size, size);  // the goal platform: x 0.1..0.6 or 0.2..0.5
+    msg::GoalCommand goal;
+    goal.active = true;
+    goal.x = 0.55;
+    goal.y = 0.1;
+    goal.radius = 0.25;  // the platform's centroid is 0.224 m from the goal
+    TorsoSearch s(p);
+    msg::TorsoPath path;
+    s.plan(*r, scenes::pose_xy_yaw(0.0, 0.0, p.nominal_torso_height, 0.0), goal, path);
+    ASSERT_EQ(s.stats().status, TorsoSearchStatus::kReachedGoal) << size;
+    ASSERT_TRUE(path.reached_goal);
+    const Eigen::Vector3d lg = pos_of(path.local_goal);
+    EXPECT_NEAR(lg.x(), 0.55, 1e-9);
+    EXPECT_NEAR(lg.y(), 0.1, 1e-9);
+    EXPECT_NEAR(lg.z(), 0.02 + p.nominal_torso_height, 1e-9);
+    EXPECT_EQ(path.poses[path.count - 1].translation, path.local_goal.translation);
+  }
+  // Beyond the radius but one edge (0.40 m) from the nearest node: reached, over the goal; two
+  // edges away: not reached, q_LG stays on the node.
+  auto r = std::make_unique<msg::PlanarRegions>();
+  scenes::add_rect(*r, 0.0, 0.0, 0.0, 0.0, 0.3, 0.3);
+  scenes::add_rect(*r, 0.35, 0.0, 0.02, 0.0, 0.3, 0.3);
+  for (const double x : {0.70, 0.80}) {
+    msg::GoalCommand far;
+    far.active = true;
+    far.x = x;
+    TorsoSearch s(p);
+    msg::TorsoPath path;
+    s.plan(*r, scenes::pose_xy_yaw(0.0, 0.0, p.nominal_torso_height, 0.0), far, path);
+    EXPECT_EQ(path.reached_goal, x < 0.75) << x;
+    EXPECT_NEAR(path.local_goal.translation[0], x < 0.75 ? x : 0.35, 1e-9) << x;
+  }
 }
 
 TEST(TorsoSearch, TurnsInStepsTowardAGoalYaw) {
