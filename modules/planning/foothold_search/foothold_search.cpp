@@ -796,6 +796,16 @@ const msg::FootholdPlan& FootholdSearch::continue_from(const msg::PlanarRegions&
   }
   FootholdRequest req;
   req.start = start_stance(regions, request.end);
+  for (std::size_t leg = 0; leg < kLegs; ++leg) {
+    if (req.start.region[leg] == msg::kNoRegion) {  // a foot on floor no longer mapped: plan from where it stands
+      impl_->stats = FootholdSearchStats{};
+      impl_->stats.outcome = FootholdOutcome::kBadStart;
+      out.count = 0;
+      out.status = msg::PlanStatus::kNoPlan;
+      out.t_sample = std::max(regions.t_sample, torso.t_sample);
+      return out;
+    }
+  }
   req.local_goal = torso.local_goal;
   req.final_goal = torso.reached_goal;
   req.first_phase = phase_after(request.before, request.end);

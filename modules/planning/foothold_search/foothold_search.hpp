@@ -211,8 +211,9 @@ class FootholdSearch {
   // planning on from request.end, the last stance of the plan being executed, so that the
   // reference goes on without a stop. Its feet keep their positions (they will be there) and take
   // the regions of `regions` that contain them (as start_stance); the first swing set is the one
-  // after the step request.before -> request.end; plan.continues = request.t_sample. The returned
-  // plan is valid until the next call.
+  // after the step request.before -> request.end; plan.continues = request.t_sample. A foot
+  // that no region of `regions` holds gives no plan (kNoPlan, outcome kBadStart): the robot then
+  // stops and plans from where it stands. The returned plan is valid until the next call.
   const msg::FootholdPlan& continue_from(const msg::PlanarRegions& regions, const msg::ReplanRequest& request,
                                          const msg::TorsoPath& torso);
 

@@ -619,6 +619,15 @@ TEST(FootholdSearch, ContinuationPlansOnFromTheLastStanceWithTheNextSwingSet) {
     state.valid = true;
     for (std::size_t leg = 0; leg < 4; ++leg) state.foot_position[leg] = end.foot[leg];
     EXPECT_EQ(s.step(renumbered, state, torso).continues, 0);
+    // A foot on floor the newer regions no longer hold: no continuation (the robot stops and plans
+    // from where it stands), and the answer still names the request.
+    msg::ReplanRequest off = q;
+    off.end.foot[2][0] -= 5.0;
+    const msg::FootholdPlan& none = s.continue_from(renumbered, off, torso);
+    EXPECT_EQ(none.count, 0u);
+    EXPECT_EQ(none.status, msg::PlanStatus::kNoPlan);
+    EXPECT_EQ(none.continues, 77);
+    EXPECT_EQ(s.stats().outcome, FootholdOutcome::kBadStart);
   }
 }
 
