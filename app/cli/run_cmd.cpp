@@ -17,9 +17,11 @@ void add_run(CLI::App& app, int& exit_code) {
   auto duration = std::make_shared<double>(0.0);
   auto report_dir = std::make_shared<std::string>();
   auto expect = std::make_shared<std::string>();
+  auto trace = std::make_shared<bool>(false);
   cmd->add_option("-c,--config", *config, "stack configuration YAML")->capture_default_str();
   cmd->add_option("--duration", *duration, "override executive.duration (s)");
   cmd->add_option("--report-dir", *report_dir, "override report_dir");
+  cmd->add_flag("--trace", *trace, "write trace.csv with the report: per MPC update the base pose, the reference torso, contacts (as `trace: true`)");
   cmd->add_option("--expect", *expect, "exit 1 unless the trial outcome is this (success, timeout, ...)");
   auto ov = std::make_shared<StackOverrides>();
   cmd->add_option("--robot", ov->robot, "override robot: a name (config/robots/<name>.yaml beside the stack file) or a path");
@@ -37,6 +39,7 @@ void add_run(CLI::App& app, int& exit_code) {
     }
     if (*duration > 0) sc.duration_s = *duration;
     if (!report_dir->empty()) sc.report_dir = *report_dir;
+    if (*trace) sc.trace = true;
     std::unique_ptr<app::Stack> stack;
     try {
       stack = std::make_unique<app::Stack>(sc);
@@ -54,7 +57,7 @@ void add_run(CLI::App& app, int& exit_code) {
     std::printf("%s\n%s", r.summary.c_str(), r.timing_table.c_str());
     if (!sc.report_dir.empty()) {
       stack->write_report(sc.report_dir);
-      std::printf("report written to %s (trial.json, timing.json, summary.txt)\n", sc.report_dir.c_str());
+      std::printf("report written to %s (trial.json, timing.json, summary.txt%s)\n", sc.report_dir.c_str(), sc.trace ? ", trace.csv" : "");
     }
     exit_code = (!expect->empty() && r.outcome != *expect) ? 1 : 0;
   });

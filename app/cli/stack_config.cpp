@@ -75,7 +75,7 @@ std::string config_hash(const StackConfig& c) {
 StackConfig load_stack_config(const std::string& path, const StackOverrides& ov) {
   using config::Node;
   const Node root = Node::load_file(path);
-  root.expect_only({"method", "robot", "world", "hal", "executive", "estimator", "seed", "report_dir", "faults", "go2", "can", "camera_rate_hz", "perception", "regions", "region_source", "planning", "walking", "record"});
+  root.expect_only({"method", "robot", "world", "hal", "executive", "estimator", "seed", "report_dir", "faults", "go2", "can", "camera_rate_hz", "perception", "regions", "region_source", "planning", "walking", "record", "trace"});
   StackConfig c;
   c.file = path;
   const std::string file_robot = config::resolve_path(root, root.get_string("robot"));
@@ -196,6 +196,7 @@ StackConfig load_stack_config(const std::string& path, const StackOverrides& ov)
   if (c.hal == "can" && !c.can) root.at("can").fail("missing required key (hal: can needs its section, hal/can/README.md)");
   if (ov.seed < 0) c.seed = static_cast<std::uint64_t>(root.get_int_or("seed", 1, 0, INT64_MAX));
   c.report_dir = root.get_string_or("report_dir", "");
+  c.trace = root.get_bool_or("trace", false);
   c.record_path = root.get_string_or("record", "");
   if (c.hal == "replay") {
     root.at("hal").fail("replay is not configured here: run `quadpips replay LOG` (it takes the recorded run's config)");

@@ -52,6 +52,7 @@ struct StackConfig {
   bool walk_continuous = false;  // swing_to: the plan's next stances continue the reference (no stop)
   std::string report_dir;    // where run writes its report ("" = none)
   std::string record_path;   // record: the HAL traffic into this .qlog ("" = no recording)
+  bool trace = false;        // trace: trace.csv with the report (not in the hash: it changes no output)
   std::string replay_log;    // hal: replay, the log it serves (set by `quadpips replay`)
   std::vector<hal::Fault> faults;
   std::optional<config::Node> go2;  // the `go2:` section (hal: go2), read by hal/go2

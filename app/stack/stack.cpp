@@ -1,5 +1,6 @@
 #include "stack/stack.hpp"
 #include "stack/channels.hpp"
+#include "stack/tracking_trace.hpp"
 #include "tasks/elevation_map_task.hpp"
 
 #include <Eigen/Core>
@@ -64,6 +65,9 @@ namespace {
 
 using exec::Task;
 using exec::TaskContext;
+
+// MPC updates the tracking trace holds: 10 min at 50 Hz.
+constexpr std::size_t kTraceCapacity = 30000;
 
 double yaw_of(const msg::BaseState& s) { return math::yaw_of(msg::to_pose(s.world_T_base).rotation); }
 
@@ -223,6 +227,7 @@ struct MpcTask final : Task {
   std::uint64_t references = 0, late_references = 0;
   TimeNs max_lateness = 0;
   control::ContactSequence sequence{};
+  TrackingTrace* trace = nullptr;  // `trace:`: what each update saw and tracked
   MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::mpc::MpcConfig& mc,
           const control::Gait& g, double v, bool use_regions, bool use_reference)
       : ch(c), mpc(m, r, mc), gait_spec(g), gait(g, 0.0), speed(v), on_regions(use_regions),
@@ -276,6 +281,23 @@ struct MpcTask final : Task {
     twist.vy = std::clamp(-1.0 * lateral, -0.15, 0.15) * std::cos(yaw - heading);
     twist.yaw_rate = std::clamp(-1.5 * math::wrap_angle(yaw - heading), -0.5, 0.5);
   }
+  void record(double t, const msg::MpcSolution& sol) noexcept {
+    TrackingSample smp;
+    smp.t = t;
+    smp.base = state.world_T_base.translation;
+    const math::Vec3 rpy = math::rpy_from_quat(msg::to_pose(state.world_T_base).rotation);
+    smp.rpy = {rpy.x(), rpy.y(), rpy.z()};
+    smp.on_reference = on_reference && reference->count > 0;
+    if (smp.on_reference) {  // the knot in force at t (x = [h (6), base pose (6), q (12)])
+      const double tr = to_seconds(state.t_sample - reference->t_sample);
+      std::uint32_t k = 0;
+      while (k + 1 < reference->count && reference->knots[k + 1].t <= tr) ++k;
+      smp.reference = {reference->knots[k].x[6], reference->knots[k].x[7], reference->knots[k].x[8]};
+    }
+    smp.contact = sol.contact[0];
+    smp.violation = mpc.report().violation;
+    trace->record(smp);
+  }
   void step(const TaskContext& c) override {
     if (ch.base_state.read(c.read, state) == kNoLabel || !state.valid ||
         ch.control_status.read(c.read, status) == kNoLabel || !status.balancing) {
@@ -306,6 +328,7 @@ struct MpcTask final : Task {
       mpc.set_command(twist);
     }
     const msg::MpcSolution& sol = mpc.step(state, gait);
+    if (trace != nullptr) record(t, sol);
     ++updates;
     cost = mpc.report().cost;
     violation = mpc.report().violation;
@@ -852,6 +875,7 @@ struct Stack::Impl {
   std::unique_ptr<model::RigidBodyModel> model;
   std::unique_ptr<WbcTask> wbc;
   std::unique_ptr<MpcTask> mpc;
+  std::unique_ptr<TrackingTrace> trace;  // `trace:` only
   std::unique_ptr<HalWriteTask> hal_write;
   std::unique_ptr<CameraReadTask> camera;
   std::unique_ptr<EgocanTasks> egocan;
@@ -958,6 +982,10 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     s.mpc = std::make_unique<MpcTask>(*s.ch, *s.model, s.robot, mc, control::load_gait(cfg.gaits_yaml, cfg.gait),
                                       cfg.walk_speed, cfg.walk_on_regions, swing_to);
     s.ex.bind("mpc", s.mpc.get());
+    if (cfg.trace) {
+      s.trace = std::make_unique<TrackingTrace>(kTraceCapacity);
+      s.mpc->trace = s.trace.get();
+    }
     if (swing_to) {
       // One feasibility model: the TO keeps the footholds the margin the planner required.
       const double clearance = planning::FootholdSearchParams::load(cfg.planning_yaml, s.robot.name).min_clearance;
@@ -1223,6 +1251,7 @@ void Stack::write_report(const std::string& dir) const {
   std::ofstream(std::filesystem::path(dir) / "timing.json") << r.timing_json << "\n";
   std::ofstream(std::filesystem::path(dir) / "report.json") << r.report_json << "\n";
   std::ofstream(std::filesystem::path(dir) / "summary.txt") << r.summary << "\n" << r.timing_table;
+  if (impl_->trace) impl_->trace->write_csv((std::filesystem::path(dir) / "trace.csv").string());
 }
 
 }  // namespace quadpips::app

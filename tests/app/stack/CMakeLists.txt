@@ -8,3 +8,5 @@ endif()
 if(TARGET quadpips_hal_sim)
   quadpips_test(NAME app_stack_swing_to_test SOURCES stack_swing_to_test.cpp DEPS quadpips_cli LABELS stack swing_to sim TIMEOUT 600)
 endif()
+# The tracking trace (`trace:`): allocation-free recording, its CSV, a file it cannot write.
+quadpips_test(NAME app_tracking_trace_test SOURCES tracking_trace_test.cpp DEPS quadpips_stack LABELS stack)
