@@ -1,8 +1,12 @@
 // quadpips run: start the stack on the configured HAL backend under the executive, then write
 // and print its report (trial verdict where the backend judges one, task timing, counters).
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 
 #include "cli/commands.hpp"
 #include "cli/stack_config.hpp"
@@ -10,6 +14,20 @@
 #include "stack/stack.hpp"
 
 namespace quadpips::cli {
+
+namespace {
+// "" when `dir` exists or can be made and a file can be written in it; else why not.
+std::string writable_dir(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return "cannot create it (" + ec.message() + ")";
+  if (!std::filesystem::is_directory(dir, ec)) return "not a directory";
+  const std::filesystem::path probe = std::filesystem::path(dir) / ".quadpips_write_probe";
+  const bool ok = static_cast<bool>(std::ofstream(probe) << "");
+  std::filesystem::remove(probe, ec);
+  return ok ? "" : "cannot write files there";
+}
+}  // namespace
 
 void add_run(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("run", "Run the onboard stack (simulated traversal or robot) and write its report");
@@ -19,7 +37,7 @@ void add_run(CLI::App& app, int& exit_code) {
   auto expect = std::make_shared<std::string>();
   auto trace = std::make_shared<bool>(false);
   cmd->add_option("-c,--config", *config, "stack configuration YAML")->capture_default_str();
-  cmd->add_option("--duration", *duration, "override executive.duration (s)");
+  auto* duration_opt = cmd->add_option("--duration", *duration, "override executive.duration (s, in (0, 86400])");
   cmd->add_option("--report-dir", *report_dir, "override report_dir");
   cmd->add_flag("--trace", *trace, "write trace.csv with the report: per MPC update the base pose, the reference torso, contacts (as `trace: true`)");
   cmd->add_option("--expect", *expect, "exit 1 unless the trial outcome is this (success, timeout, ...)");
@@ -29,6 +47,11 @@ void add_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--method", ov->method, "override method: quadpips | smpc | emmpc (config/README.md)");
   cmd->add_option("--seed", ov->seed, "override seed (>= 0): sensor noise and start jitter")->check(CLI::NonNegativeNumber);
   cmd->callback([=, &exit_code] {
+    if (duration_opt->count() > 0 && !(std::isfinite(*duration) && *duration > 0.0 && *duration <= 86400.0)) {
+      std::fprintf(stderr, "quadpips run: --duration %s: expected seconds in (0, 86400]\n", duration_opt->results().front().c_str());
+      exit_code = 1;
+      return;
+    }
     StackConfig sc;
     try {
       sc = load_stack_config(*config, *ov);
@@ -40,6 +63,14 @@ void add_run(CLI::App& app, int& exit_code) {
     if (*duration > 0) sc.duration_s = *duration;
     if (!report_dir->empty()) sc.report_dir = *report_dir;
     if (*trace) sc.trace = true;
+    if (!sc.report_dir.empty()) {  // found now, not after the whole run
+      const std::string why = writable_dir(sc.report_dir);
+      if (!why.empty()) {
+        std::fprintf(stderr, "quadpips run: report_dir '%s': %s; nothing was run\n", sc.report_dir.c_str(), why.c_str());
+        exit_code = 1;
+        return;
+      }
+    }
     std::unique_ptr<app::Stack> stack;
     try {
       stack = std::make_unique<app::Stack>(sc);

@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <limits>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace quadpips::config {
 
@@ -49,6 +52,28 @@ std::string one_of(std::initializer_list<std::string_view> options) {
   return s;
 }
 
+// yaml-cpp keeps the first of two equal keys in a map and drops the second without a word: a
+// tunable set twice would silently keep the value the reader did not mean.
+void reject_duplicate_keys(const YAML::Node& n, const std::string& file, const std::string& path) {
+  if (n.IsMap()) {
+    std::vector<std::pair<std::string, int>> seen;
+    for (const auto& kv : n) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
+      const std::string here = join_path(path, key);
+      for (const auto& [k, line] : seen) {
+        if (k == key) {
+          throw ConfigError(file + ":" + std::to_string(line_of(kv.first)) + ": key '" + here + "': duplicate key (first at line " +
+                            std::to_string(line) + ")");
+        }
+      }
+      seen.emplace_back(key, line_of(kv.first));
+      reject_duplicate_keys(kv.second, file, here);
+    }
+  } else if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) reject_duplicate_keys(n[i], file, path + "[" + std::to_string(i) + "]");
+  }
+}
+
 }  // namespace
 
 Node::Node(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -65,11 +90,15 @@ Node Node::load_file(const std::string& path) {
   if (!std::filesystem::exists(path)) {
     throw ConfigError(path + ": cannot open file (does it exist?)");
   }
+  if (std::filesystem::is_directory(path)) throw ConfigError(path + ": is a directory, expected a YAML file");
   try {
     impl->node = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot read the file (permissions?)");
   } catch (const YAML::Exception& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
+  reject_duplicate_keys(impl->node, path, "");
   if (!impl->node.IsMap()) {
     throw ConfigError(path + ":1: expected a YAML map at the top level, got " + scalar_text(impl->node));
   }
@@ -85,6 +114,7 @@ Node Node::load_string(const std::string& text, const std::string& name) {
   } catch (const YAML::Exception& e) {
     throw ConfigError(name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
+  reject_duplicate_keys(impl->node, name, "");
   impl->line = 1;
   return Node(std::move(impl));
 }

@@ -46,6 +46,29 @@ TEST(Cli, BadStackConfigStopsStartupWithOneLine) {
   EXPECT_NE(r.out.find("key 'hal': expected one of: sim, go2, can, replay, got 'warp'"), std::string::npos) << r.out;
 }
 
+// Arguments that cannot make a run stop it at start-up, naming what was wrong (before: inf ran 0
+// ticks, nan and -1 were ignored, a directory as config threw 'basic_filebuf::underflow error',
+// an unwritable report directory was found only after the whole run).
+TEST(Cli, BadRunArgumentsStopBeforeTheRun) {
+  const std::string stack = " --config " + quadpips::testing::source_path("config/stack.yaml");
+  for (const char* d : {"inf", "nan", "-1", "0"}) {
+    const Result r = run("run" + stack + " --duration " + d);
+    EXPECT_EQ(r.code, 1) << d;
+    EXPECT_NE(r.out.find(std::string("--duration ") + d + ": expected seconds in (0, 86400]"), std::string::npos) << r.out;
+  }
+  const auto dir = std::filesystem::temp_directory_path() / "quadpips_cli_test" / "a_directory.yaml";
+  std::filesystem::create_directories(dir);
+  Result r = run("run --config " + dir.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find(dir.string() + ": is a directory, expected a YAML file"), std::string::npos) << r.out;
+  const auto file = std::filesystem::temp_directory_path() / "quadpips_cli_test" / "a_file";
+  std::ofstream(file) << "x";
+  r = run("run" + stack + " --duration 5 --report-dir " + (file / "report").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("report_dir '" + (file / "report").string() + "': cannot create it"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("nothing was run"), std::string::npos) << r.out;
+}
+
 TEST(Cli, TimingVerifiesBudgets) {
   const auto dir = std::filesystem::temp_directory_path() / "quadpips_cli_test";
   std::filesystem::create_directories(dir);

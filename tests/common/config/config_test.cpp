@@ -93,6 +93,31 @@ TEST(Config, MissingFile) {
   }
 }
 
+// yaml-cpp keeps the first of two equal keys; a tunable set twice is an error naming both lines.
+TEST(Config, DuplicateKeyNamesBothLines) {
+  auto e = error_of("rate_hz: 50\nname: mpc\nrate_hz: 100\n");
+  EXPECT_NE(e.find("cfg.yaml:3: key 'rate_hz': duplicate key (first at line 1)"), std::string::npos) << e;
+  e = error_of("rate_hz: 50\nname: mpc\ngains: [1, 2, 3]\nmode: {a: 1, b: 2, a: 3}\n");
+  EXPECT_NE(e.find("key 'mode.a': duplicate key"), std::string::npos) << e;
+  try {
+    (void)Node::load_string("faults:\n  - {kind: x, kind: y}\n", "stack.yaml");
+    FAIL() << "expected an error";
+  } catch (const ConfigError& err) {
+    EXPECT_NE(std::string(err.what()).find("stack.yaml:2: key 'faults[0].kind': duplicate key"), std::string::npos) << err.what();
+  }
+}
+
+TEST(Config, DirectoryIsNoFile) {
+  const auto dir = std::filesystem::temp_directory_path() / "quadpips_config_test_dir.yaml";
+  std::filesystem::create_directories(dir);
+  try {
+    Node::load_file(dir.string());
+    FAIL() << "expected an error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir.string() + ": is a directory, expected a YAML file"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Config, NestedPathsAndResolve) {
   const std::string path = write_temp("nested.yaml", "camera:\n  pitch: 3.0\nurdf: robot.urdf\n");
   Node n = Node::load_file(path);
