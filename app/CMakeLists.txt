@@ -1,6 +1,6 @@
 # app/: the one binary `quadpips` and the executive. Only app/ knows the schedule.
 add_library(quadpips_executive STATIC
-  executive/executive.cpp executive/task_stats.cpp executive/task_table.cpp)
+  executive/executive.cpp executive/schedulability.cpp executive/task_stats.cpp executive/task_table.cpp)
 quadpips_target_defaults(quadpips_executive)
 target_include_directories(quadpips_executive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadpips_executive PUBLIC quadpips_common Threads::Threads)

@@ -1,27 +1,37 @@
 // quadpips timing: verify the task table's budgets on recorded executive statistics (the JSON a
-// run writes), or print the task table. Exit 0 when every bound task kept its budget at p99 and
-// its overrun and slip rates are within limits, 1 otherwise.
+// run writes), and whether the rate groups meet their deadlines on the given cores with the
+// measured execution times (executive/schedulability.hpp); or print the task table and the same
+// analysis at the budgets. Exit 0 when every bound task kept its budget at p99, its overrun and
+// slip rates are within limits and every deadline is met, 1 otherwise.
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "cli/commands.hpp"
+#include "executive/schedulability.hpp"
 #include "executive/task_table.hpp"
 
 namespace quadpips::cli {
 
 namespace {
-void print_table() {
+std::uint32_t default_cores() { return std::max(1u, std::thread::hardware_concurrency()); }
+
+void print_table(std::uint32_t cores) {
   std::printf("%-18s %6s %4s %10s  %s\n", "task", "period", "prio", "budget_ms", "inputs -> outputs");
   for (const auto& t : exec::stack_task_table()) {
     std::printf("%-18s %4ums %4u %10.3f  %s -> %s\n", std::string(t.name).c_str(), t.period_ticks, t.priority,
                 static_cast<double>(t.budget_ns) * 1e-6, std::string(t.inputs).c_str(),
                 std::string(t.outputs).c_str());
   }
+  std::vector<TimeNs> budgets;
+  for (const auto& t : exec::stack_task_table()) budgets.push_back(t.budget_ns);
+  std::printf("\nat the budgets:\n%s", exec::analyse(exec::stack_task_table(), budgets, kNsPerMs, cores).format().c_str());
 }
 
-int verify(const std::string& path, double max_overrun_rate, double max_slip_rate) {
+int verify(const std::string& path, double max_overrun_rate, double max_slip_rate, std::uint32_t cores, bool use_p99) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);  // JSON is YAML
@@ -34,10 +44,19 @@ int verify(const std::string& path, double max_overrun_rate, double max_slip_rat
     return 1;
   }
   int failures = 0;
+  // The report's own rows (a binary built for the target may have another table).
+  std::vector<std::string> names;
+  std::vector<exec::TaskSpec> rows;
+  std::vector<TimeNs> executions;
+  names.reserve(root["tasks"].size());
   std::printf("%-18s %10s %9s %9s %9s %9s %9s %8s  %s\n", "task", "runs", "budget_ms", "mean_ms", "p99_ms", "max_ms",
               "overrun%", "slips", "verdict");
   for (const auto& t : root["tasks"]) {
     const std::string name = t["name"].as<std::string>();
+    names.push_back(name);
+    rows.push_back(exec::TaskSpec{names.back(), t["period_ticks"].as<std::uint32_t>(), static_cast<std::uint8_t>(t["priority"].as<unsigned>()),
+                                  t["budget_ns"].as<TimeNs>(), "", ""});
+    executions.push_back(t["bound"].as<bool>() ? t[use_p99 ? "p99_ns" : "max_ns"].as<TimeNs>() : 0);
     if (!t["bound"].as<bool>()) {
       std::printf("%-18s %10s %9s %9s %9s %9s %9s %8s  %s\n", name.c_str(), "-", "-", "-", "-", "-", "-", "-",
                   "not bound");
@@ -55,7 +74,10 @@ int verify(const std::string& path, double max_overrun_rate, double max_slip_rat
                 t["slips"].as<double>(), ok ? "ok" : (runs == 0 ? "FAIL (never ran)" : "FAIL"));
   }
   std::printf("%d task(s) over budget\n", failures);
-  return failures == 0 ? 0 : 1;
+  const auto tick = root["tick_ns"] ? root["tick_ns"].as<TimeNs>() : kNsPerMs;
+  const exec::Schedulability rta = exec::analyse(rows, executions, tick, cores);
+  std::printf("\nwith each task's %s execution time:\n%s", use_p99 ? "p99" : "longest", rta.format().c_str());
+  return failures == 0 && rta.schedulable ? 0 : 1;
 }
 }  // namespace
 
@@ -69,13 +91,19 @@ void add_timing(CLI::App& app, int& exit_code) {
   cmd->add_flag("--table", *table, "print the task table (period, priority, budget, inputs, outputs)");
   cmd->add_option("--max-overrun-rate", *max_overrun, "allowed share of runs over budget")->capture_default_str();
   cmd->add_option("--max-slip-rate", *max_slip, "allowed share of missed releases")->capture_default_str();
+  auto cores = std::make_shared<std::uint32_t>(default_cores());
+  auto wcet = std::make_shared<std::string>("max");
+  cmd->add_option("--cores", *cores, "cores the rate-group threads share (response-time analysis)")->capture_default_str()->check(CLI::Range(1u, 1024u));
+  cmd->add_option("--wcet", *wcet, "execution time per task for the analysis: max (longest measured) or p99")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"max", "p99"}));
   cmd->callback([=, &exit_code] {
     if (*table || report->empty()) {
-      print_table();
+      print_table(*cores);
       exit_code = 0;
       if (report->empty()) return;
     }
-    exit_code = verify(*report, *max_overrun, *max_slip);
+    exit_code = verify(*report, *max_overrun, *max_slip, *cores, *wcet == "p99");
   });
 }
 

@@ -89,6 +89,23 @@ TEST(Cli, TimingVerifiesBudgets) {
   r = run("timing --table");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("swing_to"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("at the budgets:"), std::string::npos) << r.out;
+
+  // Every task within its budget, yet the two rate groups cannot share one core: 0.6 ms every
+  // 1 ms and 2.5 ms every 5 ms (R = 2.5 + 3 x 0.6 + ... > 5). Two cores hold them.
+  const auto groups = dir / "timing_groups.json";
+  std::ofstream(groups) << R"({"tick_ns":1000000,"tasks":[)"
+                        << R"({"name":"wbc","period_ticks":1,"priority":87,"budget_ns":700000,"bound":true,"executions":1000,)"
+                        << R"("min_ns":1000,"mean_ns":500000,"p99_ns":600000,"max_ns":600000,"overruns":0,"slips":0,"histogram":[]},)"
+                        << R"({"name":"egocan_insert","period_ticks":5,"priority":78,"budget_ns":3000000,"bound":true,"executions":200,)"
+                        << R"("min_ns":1000,"mean_ns":2000000,"p99_ns":2500000,"max_ns":2500000,"overruns":0,"slips":0,"histogram":[]}]})";
+  r = run("timing --cores 1 " + groups.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("0 task(s) over budget"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("a deadline is missed"), std::string::npos) << r.out;
+  r = run("timing --cores 2 " + groups.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("every deadline is met"), std::string::npos) << r.out;
 }
 
 TEST(Cli, BenchPassesGoogleBenchmarkFlags) {
