@@ -59,6 +59,7 @@ robots:
       liftoff: 0.1              # s into it the swing feet lift off
       touchdown: 0.4            # s: they touch down
       apex: 0.08                # m above the higher end (legged_control's)
+      repeat_tolerance: 0.01    # m and rad: the repeat of the last failed transition fails at once (ours)
   anymal_c:
     # The paper gives no ANYmal C planner numbers beyond the superquadrics; ours follow ROBOTS.md
     # and the robot YAML's nominal stance (tests/planning/planning_config_test.cpp checks them).
@@ -98,3 +99,4 @@ robots:
       liftoff: 0.1
       touchdown: 0.5
       apex: 0.08
+      repeat_tolerance: 0.01    # m and rad (ours; see the Go2's)

@@ -1171,9 +1171,11 @@ StackReport Stack::report() const {
     r.references = w.references;
     r.receding_plans = w.receded;
     r.swing_to_failures = w.failed;
+    r.swing_to_repeats = w.to.repeated_failures();
     const std::uint64_t solved = std::max<std::uint64_t>(1, w.solved_transitions);
     o << "swing_to: " << w.references << " references (" << w.continuations << " continuations, " << w.receded << " onto a receding plan) from " << w.solves << " plans, " << w.solved_transitions
-      << " transitions converged, " << w.failed << " failed, " << w.tipping << " dropped for tipping; Ipopt "
+      << " transitions converged, " << w.failed << " failed (" << r.swing_to_repeats << " as repeats, not solved again), " << w.tipping
+      << " dropped for tipping; Ipopt "
       << static_cast<double>(w.iterations) / static_cast<double>(solved) << " iterations and "
       << w.solve_ms_total / static_cast<double>(solved) << " ms per transition (max " << w.solve_ms_max << " ms)\n";
     if (!w.last_failure.empty()) o << "  last failure: " << w.last_failure << "\n";
@@ -1240,6 +1242,7 @@ StackReport Stack::report() const {
   j["references"] = r.references;
   j["receding_plans"] = r.receding_plans;
   j["swing_to_failures"] = r.swing_to_failures;
+  j["swing_to_repeats"] = r.swing_to_repeats;
   r.report_json = j.dump(2);
   return r;
 }

@@ -54,6 +54,7 @@ struct StackReport {
   std::uint64_t references = 0;         // swing-TO references published (walking.reference: swing_to)
   std::uint64_t receding_plans = 0;     // plans the reference went on onto without a stop (continuous)
   std::uint64_t swing_to_failures = 0;  // plans whose swing TO failed (a transition did not converge)
+  std::uint64_t swing_to_repeats = 0;   // of those transitions, repeats of the last failed one, failed at once
   std::uint64_t recorded_drops = 0;  // records the recorder lost (record: set)
   bool replay_identical = false;     // hal: replay: every command bit-identical to the log's
   std::string replay_summary;        // hal: replay: the comparison, one fact per line

@@ -928,7 +928,8 @@ SwingToConfig load_swing_to_config(const std::string& planning_yaml, std::string
   const config::Node root = config::Node::load_file(planning_yaml);
   const config::Node r = root.at("robots").at(robot);
   if (const auto t = r.find("swing_to")) {
-    t->expect_only({"horizon", "liftoff", "touchdown", "apex"});
+    t->expect_only({"horizon", "liftoff", "touchdown", "apex", "repeat_tolerance"});
+    c.repeat_tolerance = t->get_double_or("repeat_tolerance", c.repeat_tolerance, 0.0, 0.1);
     c.horizon = t->get_double_or("horizon", c.horizon, 0.1, 5.0);
     c.liftoff = t->get_double_or("liftoff", c.liftoff, 0.0, 5.0);
     c.touchdown = t->get_double_or("touchdown", c.touchdown, 0.0, 5.0);
@@ -1198,7 +1199,46 @@ bool SwingTrajectoryOptimizer::solve(const msg::FootholdPlan& plan, std::size_t 
   return solve(*p, r);
 }
 
+int SwingTrajectoryOptimizer::repeat_of_failed(const TransitionProblem& p) const {
+  if (!(cfg_.repeat_tolerance > 0.0)) return -1;
+  const double tol = cfg_.repeat_tolerance;
+  auto near = [tol](const auto& a, const auto& b) { return (a - b).cwiseAbs().maxCoeff() <= tol; };
+  for (std::size_t k = 0; k < failed_count_; ++k) {
+    const TransitionProblem& f = failed_problems_[k];
+    // Region ids are left out (perception renumbers the same floor), and so is the momentum (a
+    // robot standing still sways; its pose and joints do not move).
+    if (p.swing != f.swing || p.has_region != f.has_region || !near(p.x_init.tail<18>(), f.x_init.tail<18>())) continue;
+    bool same = true;
+    for (std::size_t i = 0; i < kLegs && same; ++i) {
+      same = near(p.foot_start[i], f.foot_start[i]) && near(p.foot_end[i], f.foot_end[i]) && near(p.plane[i], f.plane[i]);
+    }
+    if (same) return static_cast<int>(k);
+  }
+  return -1;
+}
+
 bool SwingTrajectoryOptimizer::solve(const TransitionProblem& p, TransitionResult& r) {
+  if (const int k = repeat_of_failed(p); k >= 0) {
+    ++repeated_failures_;
+    r = failed_results_[static_cast<std::size_t>(k)];
+    r.transition = p.transition;
+    r.solve_ms = 0.0;
+    return false;
+  }
+  const bool ok = solve_now(p, r);
+  if (ok) {
+    failed_count_ = 0;
+  } else if (cfg_.repeat_tolerance > 0.0) {
+    failed_problems_[failed_next_] = p;
+    failed_results_[failed_next_] = r;
+    failed_results_[failed_next_].message += " (repeats within " + std::to_string(cfg_.repeat_tolerance) + " fail at once)";
+    failed_next_ = (failed_next_ + 1) % kRememberedFailures;
+    failed_count_ = std::min(failed_count_ + 1, kRememberedFailures);
+  }
+  return ok;
+}
+
+bool SwingTrajectoryOptimizer::solve_now(const TransitionProblem& p, TransitionResult& r) {
   r.transition = p.transition;
   r.dt = p.dt;
   r.contact = p.contact;

@@ -78,6 +78,12 @@ struct SwingToConfig {
                             30, 30, 30, 30, 30, 30, 30, 30, 30, 30, 30, 30};
   double R_force = 1.0;      // x (f / f_nom)^2, f_nom = m g / 4
   double R_joint_rate = 0.05;
+  // A transition whose start (base pose and joint angles, m and rad) and stances (feet, end
+  // planes) lie within this of one of the last kRememberedFailures that failed, with the same
+  // swing legs, fails again at once with that result instead of being solved again: a standing
+  // robot was re-planned the same few infeasible first steps every 100 ms, each time 4 s of Ipopt.
+  // 0: always solve.
+  double repeat_tolerance = 0.0;
   // Ipopt.
   int max_iterations = 200;
   double tolerance = 1e-7;          // Ipopt's tol (optimality; feasibility is constraint_tolerance)
@@ -266,9 +272,11 @@ class SwingTrajectoryOptimizer {
   // says why not).
   std::size_t solve_plan(const msg::FootholdPlan& plan, std::size_t first, const msg::PlanarRegions& regions,
                          std::span<TransitionResult> out, bool chain = true, const StateVector* start = nullptr);
-  // Solves a prepared problem.
+  // Solves a prepared problem (or fails it at once as a repeat, repeat_tolerance).
   bool solve(const TransitionProblem& p, TransitionResult& r);
 
+  // Transitions failed at once as the repeat of a recent failed one (repeat_tolerance).
+  std::uint64_t repeated_failures() const { return repeated_failures_; }
   const StateMatrix& terminal_weight() const { return Qf_; }
   const control::mpc::SrbdModel& model() const { return model_; }
   const SwingToConfig& config() const { return cfg_; }
@@ -288,6 +296,15 @@ class SwingTrajectoryOptimizer {
   StanceKinematics kin_{model_, cfg_};
   StateMatrix Qf_ = StateMatrix::Identity();
   std::unique_ptr<Solver> solver_;
+  // The last transitions that failed Ipopt and their results, oldest overwritten first
+  // (repeat_tolerance); a converged solve clears them (the robot has moved on).
+  static constexpr std::size_t kRememberedFailures = 8;
+  int repeat_of_failed(const TransitionProblem& p) const;  // index, or -1
+  bool solve_now(const TransitionProblem& p, TransitionResult& r);
+  std::vector<TransitionProblem> failed_problems_ = std::vector<TransitionProblem>(kRememberedFailures);
+  std::vector<TransitionResult> failed_results_ = std::vector<TransitionResult>(kRememberedFailures);
+  std::size_t failed_count_ = 0, failed_next_ = 0;
+  std::uint64_t repeated_failures_ = 0;
 };
 
 // Foot centre of a swing spline at phase s in [0, 1] from a to b (the guess and x_des).

@@ -282,6 +282,53 @@ TEST(SwingToFailures, NonConvergedSolveCarriesIpoptStatusAndTransition) {
   EXPECT_EQ(r->iterations, 2);
 }
 
+// The same infeasible transition asked again (a standing robot re-planned the same few first
+// steps every 100 ms, 4 s of Ipopt each): within repeat_tolerance it fails at once with the first
+// result; a start moved beyond it is solved again.
+TEST(SwingToFailures, RepeatOfTheLastFailedTransitionFailsAtOnce) {
+  Robot rb("go2");
+  SwingToConfig cfg;
+  cfg.max_iterations = 2;  // every transition fails, quickly
+  cfg.repeat_tolerance = 0.01;
+  SwingTrajectoryOptimizer to(rb.srbd, cfg);
+  const testing::PlanScene sc = testing::static_walk(rb.srbd, true, 0.08, 3);
+  auto first = std::make_unique<TransitionResult>();
+  auto again = std::make_unique<TransitionResult>();
+  ASSERT_FALSE(to.solve(sc.plan, 1, *sc.regions, *first));
+  EXPECT_EQ(to.repeated_failures(), 0u);
+  EXPECT_GT(first->iterations, 0);
+  EXPECT_FALSE(to.solve(sc.plan, 1, *sc.regions, *again));
+  EXPECT_EQ(to.repeated_failures(), 1u);
+  EXPECT_EQ(again->ipopt_status_name, "Maximum_Iterations_Exceeded");
+  EXPECT_EQ(again->iterations, first->iterations);
+  EXPECT_EQ(again->solve_ms, 0.0);
+  EXPECT_NE(again->message.find("fail at once"), std::string::npos) << again->message;
+  // Another transition of the plan is another problem; the first is still remembered (plans
+  // that alternate between a few first steps).
+  EXPECT_FALSE(to.solve(sc.plan, 0, *sc.regions, *again));
+  EXPECT_EQ(to.repeated_failures(), 1u);
+  EXPECT_FALSE(to.solve(sc.plan, 1, *sc.regions, *again));
+  EXPECT_EQ(to.repeated_failures(), 2u);
+  // From a start 2 cm away: solved again; 5 mm away: a repeat.
+  TransitionProblem p;
+  SolveStatus st = SolveStatus::kNone;
+  std::string why;
+  ASSERT_TRUE(to.setup(sc.plan, 0, *sc.regions, p, st, why)) << why;
+  p.x_init(6) += 0.02;
+  EXPECT_FALSE(to.solve(p, *again));
+  EXPECT_EQ(to.repeated_failures(), 2u);
+  p.x_init(6) += 0.005;
+  EXPECT_FALSE(to.solve(p, *again));
+  EXPECT_EQ(to.repeated_failures(), 3u);
+  // repeat_tolerance 0: every ask is solved.
+  cfg.repeat_tolerance = 0.0;
+  SwingTrajectoryOptimizer always(rb.srbd, cfg);
+  EXPECT_FALSE(always.solve(sc.plan, 1, *sc.regions, *first));
+  EXPECT_FALSE(always.solve(sc.plan, 1, *sc.regions, *again));
+  EXPECT_EQ(always.repeated_failures(), 0u);
+  EXPECT_GT(again->iterations, 0);
+}
+
 TEST(SwingToFailures, UnreachableStanceAndBadInputAreRefusedBeforeSolving) {
   Robot rb("go2");
   SwingTrajectoryOptimizer to(rb.srbd, SwingToConfig{});
