@@ -288,11 +288,10 @@ struct MpcTask final : Task {
     const math::Vec3 rpy = math::rpy_from_quat(msg::to_pose(state.world_T_base).rotation);
     smp.rpy = {rpy.x(), rpy.y(), rpy.z()};
     smp.on_reference = on_reference && reference->count > 0;
-    if (smp.on_reference) {  // the knot in force at t (x = [h (6), base pose (6), q (12)])
-      const double tr = to_seconds(state.t_sample - reference->t_sample);
-      std::uint32_t k = 0;
-      while (k + 1 < reference->count && reference->knots[k + 1].t <= tr) ++k;
-      smp.reference = {reference->knots[k].x[6], reference->knots[k].x[7], reference->knots[k].x[8]};
+    if (smp.on_reference) {  // what the MPC samples at t (x = [h (6), base pose (6), q (12)])
+      planning::swing_to::StateVector xr;
+      planning::reference::reference_state(*reference, t, xr);
+      smp.reference = {xr(6), xr(7), xr(8)};
     }
     smp.contact = sol.contact[0];
     smp.violation = mpc.report().violation;
