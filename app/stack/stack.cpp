@@ -231,7 +231,9 @@ struct MpcTask final : Task {
   MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::mpc::MpcConfig& mc,
           const control::Gait& g, double v, bool use_regions, bool use_reference)
       : ch(c), mpc(m, r, mc), gait_spec(g), gait(g, 0.0), speed(v), on_regions(use_regions),
-        follow_reference(use_reference) {}
+  const model::RigidBodyModel& model;
+  std::unique_ptr<model::ModelData> model_data = std::make_unique<model::ModelData>();  // the trace's full CoM
+        follow_reference(use_reference), model(m) {}
 
   void stand_from(double t) {
     sequence.count = 1;
@@ -284,6 +286,16 @@ struct MpcTask final : Task {
   void record(double t, const msg::MpcSolution& sol) noexcept {
     TrackingSample smp;
     smp.t = t;
+  // The CoM and foot centres (world) of a state in the MPC's layout.
+  void support(const control::mpc::StateVector& x, std::array<double, 3>& com_out,
+               std::array<std::array<double, 3>, 4>& feet_out) const noexcept {
+    const Eigen::Vector3d com = x.segment<3>(control::mpc::kIdxPos) +
+                                control::mpc::rotation_zyx(x.segment<3>(control::mpc::kIdxEuler)) * mpc.srbd().com;
+    com_out = {com.x(), com.y(), com.z()};
+    std::array<Eigen::Vector3d, control::mpc::kLegs> feet;
+    mpc.srbd().feet(x, control::mpc::InputVector::Zero(), feet, nullptr);
+    for (std::size_t leg = 0; leg < 4; ++leg) feet_out[leg] = {feet[leg].x(), feet[leg].y(), feet[leg].z()};
+  }
     smp.base = state.world_T_base.translation;
     const math::Vec3 rpy = math::rpy_from_quat(msg::to_pose(state.world_T_base).rotation);
     smp.rpy = {rpy.x(), rpy.y(), rpy.z()};
@@ -295,9 +307,25 @@ struct MpcTask final : Task {
     }
     smp.contact = sol.contact[0];
     smp.violation = mpc.report().violation;
+      support(xr, smp.reference_com, smp.reference_feet);
+      smp.reference_vcom = {xr(0), xr(1), xr(2)};
+      planning::reference::reference_state(*reference, t + kLookahead, xr);
+      smp.reference_ahead = {xr(6), xr(7), xr(8)};
+    }
+    if (sol.count > 0) {
+      const auto k = std::min<std::size_t>(sol.count - 1, static_cast<std::size_t>(std::lround(kLookahead / sol.dt)));
+      smp.plan_ahead = {sol.x[k][control::mpc::kIdxPos], sol.x[k][control::mpc::kIdxPos + 1], sol.x[k][control::mpc::kIdxPos + 2]};
+      for (std::size_t leg = 0; leg < 4; ++leg) smp.force_z[leg] = sol.u[0][control::mpc::kIdxForce + 3 * leg + 2];
     trace->record(smp);
+    support(mpc.measured_state(), smp.com, smp.feet);
+    model::ConfigVector q;
+    model::VelocityVector v;
+    control::state_to_model(state, q, v);
+    model.update_kinematics(q, v, *model_data);
+    smp.com_full = {model_data->com.x(), model_data->com.y(), model_data->com.z()};
   }
   void step(const TaskContext& c) override {
+    smp.step = mpc.report().step;
     if (ch.base_state.read(c.read, state) == kNoLabel || !state.valid ||
         ch.control_status.read(c.read, status) == kNoLabel || !status.balancing) {
       return;

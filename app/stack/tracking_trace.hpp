@@ -20,7 +20,27 @@ struct TrackingSample {
   std::array<double, 3> reference{};  // m, the reference's torso at t (0 when not on one)
   std::array<bool, 4> contact{};      // the MPC's first-knot contacts, legs LF RF LH RH
   double violation = 0;               // the MPC update's constraint violation
+  double step = 0;                    // the MPC update's accepted line-search step (0: rejected)
+  // What the MPC planned from that state, kLookahead later: its base (what the WBC will track
+  // then) against the reference's torso then; a plan that already leaves the reference is the
+  // MPC's doing, a robot that leaves the plan the WBC's (or the model's).
+  std::array<double, 3> plan_ahead{};       // m, world
+  std::array<double, 3> reference_ahead{};  // m, world (0 when not on a reference)
+  std::array<double, 4> force_z{};          // N, the MPC's first-knot vertical contact forces
+  // Where the support is: the centre of mass (the MPC's model at the measured state) and the
+  // foot centres, world; with two feet down the CoM must stay over the line between them.
+  std::array<double, 3> com{};
+  std::array<std::array<double, 3>, 4> feet{};
+  // The centre of mass of the whole robot at the measured joints (the rigid-body model), which
+  // the MPC's single rigid body places at its nominal posture's.
+  std::array<double, 3> com_full{};
+  // The same for the reference at t (0 when not on one): the CoM and feet it planned.
+  std::array<double, 3> reference_com{};
+  std::array<double, 3> reference_vcom{};  // m/s, the reference's CoM velocity at t
+  std::array<std::array<double, 3>, 4> reference_feet{};
 };
+
+inline constexpr double kLookahead = 0.1;  // s
 
 class TrackingTrace {
  public:
