@@ -12,6 +12,7 @@ executive:
 perception: perception.yaml       # egocan + the steppability network (QuadPiPS, S-MPC)
 regions: regions.yaml             # superpixels + convex regions; the elevation map (EM-MPC)
 planning: planning.yaml           # torso and foothold search (QuadPiPS)
+control: control.yaml             # the MPC's per-robot tunables
 walking:
   gaits: gaits.yaml
   gait: trot                      # the baselines' gait (QuadPiPS's comes from its plan)

@@ -9,6 +9,7 @@ executive:
 perception: perception.yaml         # egocan settings (absent: no perception chain)
 regions: regions.yaml               # superpixels and convex regions
 planning: planning.yaml             # torso and foothold search
+control: control.yaml               # the MPC's per-robot tunables
 walking:                            # the MPC walks the robot to the goal (absent: it stands)
   gaits: gaits.yaml                 # gait file, relative to this file
   gait: trot                        # its gait

@@ -14,6 +14,7 @@ executive:
 perception: perception.yaml
 regions: regions.yaml
 planning: planning.yaml
+control: control.yaml
 walking:
   gaits: gaits.yaml
 seed: 1

@@ -52,7 +52,7 @@ std::string file_text(const std::string& path) {
 std::string config_hash(const StackConfig& c) {
   std::string text;
   for (const std::string* f : {&c.file, &c.robot_yaml, &c.world_yaml, &c.perception_yaml, &c.regions_yaml, &c.planning_yaml,
-                               &c.gaits_yaml}) {
+                               &c.gaits_yaml, &c.control_yaml}) {
     text += *f + "\n" + (f->empty() ? std::string() : file_text(*f)) + "\n";
   }
   // The URDF the robot YAML names sits beside it (robots/<name>.urdf).
@@ -75,7 +75,7 @@ std::string config_hash(const StackConfig& c) {
 StackConfig load_stack_config(const std::string& path, const StackOverrides& ov) {
   using config::Node;
   const Node root = Node::load_file(path);
-  root.expect_only({"method", "robot", "world", "hal", "executive", "estimator", "seed", "report_dir", "faults", "go2", "can", "camera_rate_hz", "perception", "regions", "region_source", "planning", "walking", "record", "trace"});
+  root.expect_only({"method", "robot", "world", "hal", "executive", "estimator", "seed", "report_dir", "faults", "go2", "can", "camera_rate_hz", "perception", "regions", "region_source", "planning", "control", "walking", "record", "trace"});
   StackConfig c;
   c.file = path;
   const std::string file_robot = config::resolve_path(root, root.get_string("robot"));
@@ -134,7 +134,8 @@ StackConfig load_stack_config(const std::string& path, const StackOverrides& ov)
   }
   c.camera_rate_hz = root.get_double_or("camera_rate_hz", 0.0, -1.0, 1000.0);
   for (auto [key, out] : {std::pair<const char*, std::string*>{"perception", &c.perception_yaml},
-                          {"regions", &c.regions_yaml}, {"planning", &c.planning_yaml}}) {
+                          {"regions", &c.regions_yaml}, {"planning", &c.planning_yaml},
+                          {"control", &c.control_yaml}}) {
     if (auto n = root.find(key)) {
       *out = config::resolve_path(root, n->as_string());
       if (!fs::exists(*out)) n->fail("file '" + *out + "' does not exist");

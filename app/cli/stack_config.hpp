@@ -35,6 +35,7 @@ struct StackConfig {
   std::string perception_yaml;  // egocan settings ("" = the perception chain is not run)
   std::string regions_yaml;     // superpixels + convex regions settings
   std::string planning_yaml;    // torso and foothold search settings
+  std::string control_yaml;     // the controllers' per-robot tunables ("" = the code's defaults)
   // Where the planners' regions come from: perception (egocan -> superpixels -> regions),
   // elevation_map (the EM-MPC baseline's map and plane segmentation, from the same depth frames)
   // or world (sim only: the world's exact geometry, sim_stub/terrain_regions.hpp).
@@ -60,7 +61,7 @@ struct StackConfig {
 };
 
 // A hash (FNV-1a 64, 16 hex digits) of the resolved configuration: every file it names (stack,
-// robot, URDF, world, perception, regions, planning, gaits) and the resolved keys but the seed, so
+// robot, URDF, world, perception, regions, planning, gaits, control) and the resolved keys but the seed, so
 // two trials with the same hash ran the same configuration (seeds apart).
 std::string config_hash(const StackConfig& c);
 

@@ -1012,6 +1012,7 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     if (cfg.trace) {
       s.trace = std::make_unique<TrackingTrace>(kTraceCapacity);
       s.mpc->trace = s.trace.get();
+    if (!cfg.control_yaml.empty()) mc = control::mpc::load_mpc_config(cfg.control_yaml, s.robot.name);
     }
     if (swing_to) {
       // One feasibility model: the TO keeps the footholds the margin the planner required.

@@ -22,6 +22,8 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/msg/messages.hpp"
@@ -58,6 +60,10 @@ struct MpcConfig {
   // planned swing trajectories (false).
   bool swing_from_solution = true;
 };
+
+// The robot's tunables of config/control.yaml (robots.<robot>.mpc, README-control.md) over the
+// defaults above; a missing or out-of-range key is a config::ConfigError naming file, line and key.
+MpcConfig load_mpc_config(const std::string& file, std::string_view robot);
 
 // Per leg, the swing phases of the current plan.
 struct SwingPlan {

@@ -12,3 +12,7 @@ if(TARGET quadpips_sim_stub)
     LABELS mpc
     TIMEOUT 1500)
 endif()
+quadpips_test(NAME control_mpc_config_test
+  SOURCES mpc_config_test.cpp
+  DEPS quadpips_control_mpc
+  LABELS mpc)

@@ -1,0 +1,57 @@
+// control/mpc load_mpc_config: config/control.yaml as shipped, and bad files named by file, line
+// and key.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "common/config/config.hpp"
+#include "common/testing/subprocess.hpp"
+#include "control/mpc/mpc.hpp"
+
+namespace quadpips::control::mpc {
+namespace {
+
+std::string write(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string load_error(const std::string& text, const std::string& robot = "anymal_c") {
+  try {
+    load_mpc_config(write("control_test.yaml", text), robot);
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(MpcConfigFile, ReadsBothRobotsAsConfigured) {
+  const std::string file = quadpips::testing::source_path("config/control.yaml");
+  const MpcConfig go2 = load_mpc_config(file, "go2");
+  EXPECT_DOUBLE_EQ(go2.weights.friction, 0.3);  // legged_control's
+  EXPECT_EQ(go2.iterations, 1);
+  const MpcConfig anymal = load_mpc_config(file, "anymal_c");
+  EXPECT_DOUBLE_EQ(anymal.weights.friction, 0.3);
+  EXPECT_EQ(anymal.iterations, 1);
+  // What the file does not set keeps the defaults.
+  EXPECT_DOUBLE_EQ(anymal.dt, MpcConfig{}.dt);
+  EXPECT_DOUBLE_EQ(anymal.weights.Q[8], MpcConfig{}.weights.Q[8]);
+}
+
+TEST(MpcConfigFile, BadFilesNameTheKey) {
+  const std::string ok = "robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n      iterations: 1\n";
+  EXPECT_EQ(load_error(ok), "");
+  EXPECT_NE(load_error(ok, "spot").find("no robot 'spot'"), std::string::npos);
+  const std::string out_of_range = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 5.0\n      iterations: 1\n");
+  EXPECT_NE(out_of_range.find("control_test.yaml:4"), std::string::npos) << out_of_range;
+  EXPECT_NE(out_of_range.find("robots.anymal_c.mpc.friction"), std::string::npos) << out_of_range;
+  const std::string unknown = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n      iterations: 1\n      gain: 2\n");
+  EXPECT_NE(unknown.find("gain"), std::string::npos) << unknown;
+  const std::string missing = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n");
+  EXPECT_NE(missing.find("iterations"), std::string::npos) << missing;
+}
+
+}  // namespace
+}  // namespace quadpips::control::mpc
