@@ -13,6 +13,9 @@ torso_search:
 foothold_search:
   gait: standing_trot           # standing_trot | trot | static_walk: the swing-set cycle
   acyclic: false                # true: any diagonal pair or single foot may swing next
+  torso_placement: normal       # normal: mean foothold + h_nom along the mean normal (the paper);
+                                # gravity: that torso moved horizontally over the mean foothold (ours,
+                                # README-planning.md; tried: ANYmal C 17/30 -> 12/30, docs/benchmark.md)
   goal_tolerance: 0.25          # m, nominal torso within this of q_LG ends the search (local)
   final_goal_tolerance: 0.12    # m, the same where q_LG is the global goal (ours: 0.25 is the trial's
                                 # goal radius on the measured torso, a few cm off the nominal one:

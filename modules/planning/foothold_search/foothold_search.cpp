@@ -174,11 +174,12 @@ FootholdSearchParams FootholdSearchParams::from_config(const config::Node& root,
   FootholdSearchParams p;
   const config::Node fs = root.at("foothold_search");
   fs.expect_only({"gait", "acyclic", "goal_tolerance", "final_goal_tolerance", "step_cost", "stance_cost", "yaw_cost", "sync_cost", "min_clearance",
-                  "heuristic_weight", "max_expansions", "max_nodes", "max_time_ms", "reach_frame"});
+                  "heuristic_weight", "max_expansions", "max_nodes", "max_time_ms", "reach_frame", "torso_placement"});
   const std::string gait = fs.get_enum("gait", {"standing_trot", "trot", "static_walk"});
   p.gait = gait == "trot" ? Gait::kTrot : gait == "static_walk" ? Gait::kStaticWalk : Gait::kStandingTrot;
   p.acyclic = fs.get_bool("acyclic");
   p.reach_at_touchdown = fs.get_enum_or("reach_frame", "liftoff", {"liftoff", "touchdown"}) == "touchdown";
+  p.torso_over_feet = fs.get_enum_or("torso_placement", "normal", {"normal", "gravity"}) == "gravity";
   p.goal_tolerance = fs.get_double("goal_tolerance", 0.0, 10.0);
   p.final_goal_tolerance = fs.get_double_or("final_goal_tolerance", 0.0, 0.0, 10.0);
   p.step_cost = fs.get_double("step_cost", 0.0, 10.0);
@@ -315,7 +316,9 @@ struct FootholdSearch::Impl {
     const double xn = x.norm();
     if (xn < 1e-9) return false;
     x /= xn;
-    t = 0.25 * (lf + rf + lh + rh) + p.nominal_torso_height * z;
+    const Vec3 centre = 0.25 * (lf + rf + lh + rh);
+    t = centre + p.nominal_torso_height * z;
+    if (p.torso_over_feet) t.head<2>() = centre.head<2>();
     return true;
   }
 

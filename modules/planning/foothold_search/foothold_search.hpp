@@ -37,7 +37,8 @@
 // normals (world z for a foot on no region); heading v = f + (l_y, -l_x, 0) with
 // f = (p_LF + p_RF - p_LH - p_RH) / 2, l = (p_LF + p_LH - p_RF - p_RH) / 2 (xy parts);
 // x_t = v projected into the plane normal to z_t, normalised; y_t = z_t x x_t; position = mean
-// foothold + h_nom z_t.
+// foothold + h_nom z_t (torso_placement: normal, the paper), or that point moved horizontally to
+// stand above the mean foothold (torso_placement: gravity, ours).
 //
 // Real time: all storage (nodes, hash, heap, candidate lists) is sized at construction from the
 // parameters; plan() allocates nothing, throws nothing, and is bounded by max_expansions,
@@ -110,6 +111,11 @@ struct FootholdSearchParams {
   // so touchdown is where the leg must reach; lets a short robot cross stones pitched at half
   // its body length, where lift-off reach deadlocks).
   bool reach_at_touchdown = false;
+  // Ours: the nominal torso above the mean foothold along gravity (true) instead of along the mean
+  // normal (the paper). On a slope of angle a the paper's torso stands h_nom sin a downhill of its
+  // feet (ANYmal C on a 10 deg ramp: 0.10 m), so the centre of mass lies off both diagonals of the
+  // stance and the trot tips toward a swinging foot; above the feet it lies where they cross.
+  bool torso_over_feet = false;
   double goal_tolerance = 0.25;         // m
   // m, ours: when q_LG is the global goal (the torso path reached it). The trial's goal radius is
   // measured on the real torso, a few cm off the nominal one: stopping at 0.25 m never got in.

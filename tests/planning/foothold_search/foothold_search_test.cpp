@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -59,12 +61,14 @@ TEST(FootholdSearchConfig, ReadsBothRobotsAsConfigured) {
   EXPECT_DOUBLE_EQ(g.hip[0], 0.1934);
   EXPECT_EQ(g.gait, Gait::kStandingTrot);
   EXPECT_FALSE(g.acyclic);
+  EXPECT_FALSE(g.torso_over_feet);  // the paper's (planning.yaml: torso_placement normal)
   const FootholdSearchParams a = FootholdSearchParams::load(scenes::planning_config_path(), "anymal_c");
   EXPECT_DOUBLE_EQ(a.reach.semi_axes[0], 0.35);
   EXPECT_DOUBLE_EQ(a.reach.exponents[0], 2.0);
   EXPECT_DOUBLE_EQ(a.reach.centre[0], 0.375);
   EXPECT_DOUBLE_EQ(a.reach.centre[2], -0.578);  // ours: centred on the ground under the nominal torso (planning.yaml)
   EXPECT_DOUBLE_EQ(a.hip[1], 0.104);
+  EXPECT_FALSE(a.torso_over_feet);
 }
 
 TEST(FootholdSearchConfig, BadFilesNameTheKey) {
@@ -185,7 +189,7 @@ TEST(FootholdSearch, CostEqualsExhaustiveSearchOnSmallInstances) {
     p.acyclic = seed % 3 == 2;
     SmallInstance inst = small_instance(seed, 0.0);
     check::Torso t0;
-    ASSERT_TRUE(check::nominal_torso(*inst.regions, inst.req.start, p.nominal_torso_height, t0));
+    ASSERT_TRUE(check::nominal_torso(*inst.regions, inst.req.start, p, t0));
     inst.req.local_goal.translation[2] = t0.p.z();
     inst.req.first_phase = (seed % 6 == 0) ? 1 : -1;
 
@@ -243,7 +247,7 @@ TEST(FootholdSearch, TouchdownReachCostEqualsExhaustiveSearch) {
     p.gait = seed % 2 == 1 ? Gait::kStaticWalk : Gait::kStandingTrot;
     SmallInstance inst = small_instance(seed, 0.0);
     check::Torso t0;
-    ASSERT_TRUE(check::nominal_torso(*inst.regions, inst.req.start, p.nominal_torso_height, t0));
+    ASSERT_TRUE(check::nominal_torso(*inst.regions, inst.req.start, p, t0));
     inst.req.local_goal.translation[2] = t0.p.z();
     FootholdSearch search(p);
     msg::FootholdPlan plan;
@@ -335,6 +339,43 @@ TEST(FootholdSearch, ReachesALocalGoalOnFlatGroundInEveryGait) {
   }
 }
 
+// The flat scene's tiles pitched up a 10 deg slope along x (each tile about its own centre, at
+// the slope's height there); the start feet on their tiles' centres.
+TEST(FootholdSearch, TorsoStandsOverItsFeetOnASlope) {
+  const double slope = 10.0 * M_PI / 180.0;
+  for (const bool over_feet : {true, false}) {
+    Flat f;
+    f.p.torso_over_feet = over_feet;
+    msg::PlanarRegions& r = f.sc->regions;
+    const Eigen::Quaterniond pitch(Eigen::AngleAxisd(-slope, Eigen::Vector3d::UnitY()));
+    for (std::uint32_t i = 0; i < r.count; ++i) {
+      auto& g = r.regions[i];
+      g.world_T_region.translation[2] = std::tan(slope) * g.world_T_region.translation[0];
+      g.world_T_region.rotation = {pitch.w(), pitch.x(), pitch.y(), pitch.z()};
+      g.normal = {-std::sin(slope), 0.0, std::cos(slope)};
+    }
+    for (std::size_t leg = 0; leg < 4; ++leg) {
+      f.req.start.foot[leg] = r.regions[static_cast<std::size_t>(scenes::region_index(r, f.req.start.region[leg]))].world_T_region.translation;
+    }
+    f.req.local_goal.translation[2] = std::tan(slope) * f.req.local_goal.translation[0] + f.p.nominal_torso_height;
+    FootholdSearch s(f.p);
+    msg::FootholdPlan plan;
+    s.plan(r, f.req, plan);
+    ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
+    ASSERT_GE(plan.count, 3u);
+    EXPECT_EQ(check::check_plan(r, f.p, f.req, plan).error, "");
+    for (std::uint32_t k = 0; k < plan.count; ++k) {
+      const msg::Stance& st = plan.stances[k];
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (std::size_t leg = 0; leg < 4; ++leg) mean += 0.25 * Eigen::Vector3d(st.foot[leg][0], st.foot[leg][1], st.foot[leg][2]);
+      const double dx = st.torso.translation[0] - mean.x(), dy = st.torso.translation[1] - mean.y();
+      // Along gravity: above the mean foot. Along the normal (the paper): h_nom sin(slope) downhill.
+      EXPECT_NEAR(dx, over_feet ? 0.0 : -f.p.nominal_torso_height * std::sin(slope), 1e-6) << "stance " << k;
+      EXPECT_NEAR(dy, 0.0, 1e-6) << "stance " << k;
+    }
+  }
+}
+
 TEST(FootholdSearch, RequestedFirstPhaseIsHonoured) {
   for (int phase = 0; phase < 2; ++phase) {
     Flat f;
@@ -362,7 +403,7 @@ TEST(FootholdSearch, BudgetsGiveTheBestPartialPlanAndSaySo) {
   const check::Report rep = check::check_plan(f.sc->regions, f.p, f.req, plan);
   EXPECT_EQ(rep.error, "");
   check::Torso t0;
-  check::nominal_torso(f.sc->regions, f.req.start, f.p.nominal_torso_height, t0);
+  check::nominal_torso(f.sc->regions, f.req.start, f.p, t0);
   const double start_distance = (t0.p - Eigen::Vector3d(2.0, 0.0, f.p.nominal_torso_height)).norm();
   EXPECT_GE(plan.count, 2u);
   EXPECT_LT(rep.goal_distance, start_distance - 0.05) << "the partial plan makes progress";
@@ -390,7 +431,7 @@ TEST(FootholdSearch, StartAlreadyAtTheGoalAndBadInputs) {
   FootholdSearch s(f.p);
   msg::FootholdPlan plan;
   check::Torso t0;
-  check::nominal_torso(f.sc->regions, f.req.start, f.p.nominal_torso_height, t0);
+  check::nominal_torso(f.sc->regions, f.req.start, f.p, t0);
   f.req.local_goal.translation = {t0.p.x() + 0.1, t0.p.y(), t0.p.z()};
   s.plan(f.sc->regions, f.req, plan);
   EXPECT_EQ(plan.status, msg::PlanStatus::kReachedGoal);
@@ -479,7 +520,7 @@ TEST(FootholdSearch, StanceAndYawCostsKeepTheStanceNearTheIdealOne) {
     yaw = 0.0;
     for (std::uint32_t k = 1; k < plan.count; ++k) {
       check::Torso t;
-      ASSERT_TRUE(check::nominal_torso(r, plan.stances[k], p.nominal_torso_height, t));
+      ASSERT_TRUE(check::nominal_torso(r, plan.stances[k], p, t));
       for (std::size_t leg = 0; leg < 4; ++leg) {
         const Eigen::Vector3d d = Eigen::Vector3d(plan.stances[k].foot[leg][0], plan.stances[k].foot[leg][1],
                                                   plan.stances[k].foot[leg][2]) - t.p;

@@ -49,7 +49,7 @@ Eigen::Vector3d region_normal(const msg::PlanarRegions& r, std::uint32_t id) {
   return n.norm() > 1e-9 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::UnitZ();
 }
 
-bool nominal_torso(const msg::PlanarRegions& r, const msg::Stance& s, double height, Torso& out) {
+bool nominal_torso(const msg::PlanarRegions& r, const msg::Stance& s, const FootholdSearchParams& p, Torso& out) {
   Eigen::Vector3d nsum = Eigen::Vector3d::Zero(), mean = Eigen::Vector3d::Zero();
   for (std::size_t leg = 0; leg < 4; ++leg) {
     nsum += region_normal(r, s.region[leg]);
@@ -67,7 +67,8 @@ bool nominal_torso(const msg::PlanarRegions& r, const msg::Stance& s, double hei
   if (xp.norm() < 1e-9) return false;
   out.x = xp.normalized();
   out.y = out.z.cross(out.x);
-  out.p = mean + height * out.z;
+  out.p = mean + p.nominal_torso_height * out.z;
+  if (p.torso_over_feet) out.p.head<2>() = mean.head<2>();  // above the mean foot, along gravity
   return true;
 }
 
@@ -145,9 +146,9 @@ const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchPa
                              const msg::Stance& b, unsigned moved, std::string* detail) {
   if (moved == 0) return "no foot moved";
   Torso ta, tb;
-  if (!nominal_torso(r, a, p.nominal_torso_height, ta)) return "degenerate stance before the transition";
+  if (!nominal_torso(r, a, p, ta)) return "degenerate stance before the transition";
   // Reach from the lift-off stance's torso (the paper), or the touchdown stance's.
-  const bool tb_ok = nominal_torso(r, b, p.nominal_torso_height, tb);
+  const bool tb_ok = nominal_torso(r, b, p, tb);
   if (p.reach_at_touchdown && !tb_ok) return "degenerate stance after the transition";
   const Torso& tr = p.reach_at_touchdown ? tb : ta;
   for (std::size_t leg = 0; leg < 4; ++leg) {
@@ -206,7 +207,7 @@ Report check_sequence(const msg::PlanarRegions& r, const FootholdSearchParams& p
   const Eigen::Vector3d gp = v3(goal.translation);
   const auto sets = gait_sets(p.gait, p.acyclic);
   Torso prev;
-  if (seq.empty() || !nominal_torso(r, seq[0], p.nominal_torso_height, prev)) {
+  if (seq.empty() || !nominal_torso(r, seq[0], p, prev)) {
     rep.error = "empty or degenerate sequence";
     return rep;
   }
@@ -220,7 +221,7 @@ Report check_sequence(const msg::PlanarRegions& r, const FootholdSearchParams& p
       return rep;
     }
     Torso t;
-    nominal_torso(r, seq[k], p.nominal_torso_height, t);
+    nominal_torso(r, seq[k], p, t);
     rep.cost += edge_cost(p, prev, t, seq[k - 1], seq[k]);
     rep.goal_distance = (t.p - gp).norm();
     prev = t;
@@ -246,7 +247,7 @@ Report check_plan(const msg::PlanarRegions& r, const FootholdSearchParams& p, co
   const Eigen::Vector3d gp = v3(req.local_goal.translation);
   const auto sets = gait_sets(p.gait, p.acyclic);
   Torso prev;
-  if (!nominal_torso(r, plan.stances[0], p.nominal_torso_height, prev)) {
+  if (!nominal_torso(r, plan.stances[0], p, prev)) {
     rep.error = "degenerate start stance";
     return rep;
   }
@@ -273,7 +274,7 @@ Report check_plan(const msg::PlanarRegions& r, const FootholdSearchParams& p, co
     }
     Torso t;
     if (e.empty()) {
-      nominal_torso(r, b, p.nominal_torso_height, t);
+      nominal_torso(r, b, p, t);
       const Eigen::Vector3d tp = v3(b.torso.translation);
       const Eigen::Quaterniond q(b.torso.rotation[0], b.torso.rotation[1], b.torso.rotation[2], b.torso.rotation[3]);
       const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
@@ -344,7 +345,7 @@ OracleResult exhaustive(const msg::PlanarRegions& r, const FootholdSearchParams&
             if (i == legs.size()) {
               if (transition_error(r, p, a, b, w, nullptr) != nullptr) return;
               Torso tb;
-              nominal_torso(r, b, p.nominal_torso_height, tb);
+              nominal_torso(r, b, p, tb);
               dfs(b, tb, next, g + edge_cost(p, ta, tb, a, b), depth + 1);
               return;
             }
@@ -361,7 +362,7 @@ OracleResult exhaustive(const msg::PlanarRegions& r, const FootholdSearchParams&
         }
       };
   Torso t0;
-  if (!nominal_torso(r, req.start, p.nominal_torso_height, t0)) return res;
+  if (!nominal_torso(r, req.start, p, t0)) return res;
   dfs(req.start, t0, p.acyclic ? 0 : req.first_phase, 0.0, 0);
   return res;
 }

@@ -21,7 +21,7 @@ struct Torso {
 // Normal of the region with this id (world z when there is none).
 Eigen::Vector3d region_normal(const msg::PlanarRegions& r, std::uint32_t id);
 // Nominal torso of a full stance.
-bool nominal_torso(const msg::PlanarRegions& r, const msg::Stance& s, double height, Torso& out);
+bool nominal_torso(const msg::PlanarRegions& r, const msg::Stance& s, const FootholdSearchParams& p, Torso& out);
 // eq. superquadrics for leg (LF, RF, LH, RH), p in the torso frame.
 bool in_superquadric(const FootholdSearchParams& p, std::size_t leg, const Eigen::Vector3d& local);
 bool stable(const FootholdSearchParams& p, const msg::Stance& s, const Torso& t);

@@ -348,9 +348,9 @@ TEST(PlanningScenes, ParallelBeamsTurnAnymalSidewaysAndStrafe) {
   const msg::Stance forward = stance_of({{{1.35, 0.425}, {1.35, -0.425}, {0.45, 0.425}, {0.45, -0.425}}});
   const msg::Stance sideways = stance_of({{{1.25, -0.425}, {0.65, -0.425}, {1.25, 0.425}, {0.65, 0.425}}});
   check::Torso t;
-  ASSERT_TRUE(check::nominal_torso(sc->regions, forward, p.feet.nominal_torso_height, t));
+  ASSERT_TRUE(check::nominal_torso(sc->regions, forward, p.feet, t));
   EXPECT_FALSE(check::stable(p.feet, forward, t));
-  ASSERT_TRUE(check::nominal_torso(sc->regions, sideways, p.feet.nominal_torso_height, t));
+  ASSERT_TRUE(check::nominal_torso(sc->regions, sideways, p.feet, t));
   EXPECT_TRUE(check::stable(p.feet, sideways, t));
 
   const Walk w = walk(*sc, p.torso, p.feet, 8);
