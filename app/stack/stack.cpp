@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -128,6 +129,7 @@ struct MonitorTask final : Task {
   msg::BaseState state{};
   msg::JointCommand safe{};
   std::uint64_t last_seq = UINT64_MAX;
+  const std::atomic<bool>* stop_requested = nullptr;  // Stack::request_stop()
   MonitorTask(Channels& c, const control::MonitorConfig& cfg) : ch(c), monitor(cfg) {}
   void step(const TaskContext& c) override {
     const bool have = ch.snapshot.read(c.read_same_group, snap) != kNoLabel;
@@ -138,6 +140,7 @@ struct MonitorTask final : Task {
     in.snapshot = have ? &snap : nullptr;
     in.state = have_state ? &state : nullptr;
     in.control_overrun_streak = control_stats ? control_stats->overrun_streak() : 0;
+    in.stop_requested = stop_requested != nullptr && stop_requested->load(std::memory_order_relaxed);
     last_seq = have ? snap.seq : last_seq;
     const msg::SafetyStatus status = monitor.step(in);
     ch.safety.write(status, c.publish_now);
@@ -228,11 +231,11 @@ struct MpcTask final : Task {
   TimeNs max_lateness = 0;
   control::ContactSequence sequence{};
   TrackingTrace* trace = nullptr;  // `trace:`: what each update saw and tracked
+  const model::RigidBodyModel& model;
+  std::unique_ptr<model::ModelData> model_data = std::make_unique<model::ModelData>();  // the trace's full CoM
   MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::mpc::MpcConfig& mc,
           const control::Gait& g, double v, bool use_regions, bool use_reference)
       : ch(c), mpc(m, r, mc), gait_spec(g), gait(g, 0.0), speed(v), on_regions(use_regions),
-  const model::RigidBodyModel& model;
-  std::unique_ptr<model::ModelData> model_data = std::make_unique<model::ModelData>();  // the trace's full CoM
         follow_reference(use_reference), model(m) {}
 
   void stand_from(double t) {
@@ -283,9 +286,6 @@ struct MpcTask final : Task {
     twist.vy = std::clamp(-1.0 * lateral, -0.15, 0.15) * std::cos(yaw - heading);
     twist.yaw_rate = std::clamp(-1.5 * math::wrap_angle(yaw - heading), -0.5, 0.5);
   }
-  void record(double t, const msg::MpcSolution& sol) noexcept {
-    TrackingSample smp;
-    smp.t = t;
   // The CoM and foot centres (world) of a state in the MPC's layout.
   void support(const control::mpc::StateVector& x, std::array<double, 3>& com_out,
                std::array<std::array<double, 3>, 4>& feet_out) const noexcept {
@@ -296,6 +296,9 @@ struct MpcTask final : Task {
     mpc.srbd().feet(x, control::mpc::InputVector::Zero(), feet, nullptr);
     for (std::size_t leg = 0; leg < 4; ++leg) feet_out[leg] = {feet[leg].x(), feet[leg].y(), feet[leg].z()};
   }
+  void record(double t, const msg::MpcSolution& sol) noexcept {
+    TrackingSample smp;
+    smp.t = t;
     smp.base = state.world_T_base.translation;
     const math::Vec3 rpy = math::rpy_from_quat(msg::to_pose(state.world_T_base).rotation);
     smp.rpy = {rpy.x(), rpy.y(), rpy.z()};
@@ -304,9 +307,6 @@ struct MpcTask final : Task {
       planning::swing_to::StateVector xr;
       planning::reference::reference_state(*reference, t, xr);
       smp.reference = {xr(6), xr(7), xr(8)};
-    }
-    smp.contact = sol.contact[0];
-    smp.violation = mpc.report().violation;
       support(xr, smp.reference_com, smp.reference_feet);
       smp.reference_vcom = {xr(0), xr(1), xr(2)};
       planning::reference::reference_state(*reference, t + kLookahead, xr);
@@ -316,16 +316,19 @@ struct MpcTask final : Task {
       const auto k = std::min<std::size_t>(sol.count - 1, static_cast<std::size_t>(std::lround(kLookahead / sol.dt)));
       smp.plan_ahead = {sol.x[k][control::mpc::kIdxPos], sol.x[k][control::mpc::kIdxPos + 1], sol.x[k][control::mpc::kIdxPos + 2]};
       for (std::size_t leg = 0; leg < 4; ++leg) smp.force_z[leg] = sol.u[0][control::mpc::kIdxForce + 3 * leg + 2];
-    trace->record(smp);
+    }
     support(mpc.measured_state(), smp.com, smp.feet);
     model::ConfigVector q;
     model::VelocityVector v;
     control::state_to_model(state, q, v);
     model.update_kinematics(q, v, *model_data);
     smp.com_full = {model_data->com.x(), model_data->com.y(), model_data->com.z()};
+    smp.contact = sol.contact[0];
+    smp.violation = mpc.report().violation;
+    smp.step = mpc.report().step;
+    trace->record(smp);
   }
   void step(const TaskContext& c) override {
-    smp.step = mpc.report().step;
     if (ch.base_state.read(c.read, state) == kNoLabel || !state.valid ||
         ch.control_status.read(c.read, status) == kNoLabel || !status.balancing) {
       return;
@@ -882,6 +885,12 @@ control::MonitorConfig monitor_config(const robot::RobotDescription& r, bool sim
 
 struct Stack::Impl {
   cli::StackConfig cfg;
+  std::atomic<bool> stop_requested{false};  // request_stop(): the monitor holds, damps, the run ends
+  // status(): published by the tick hook, from what its own thread owns (the 1 kHz group: the
+  // monitor, the simulation's judge).
+  std::atomic<std::int64_t> status_t{0};
+  std::atomic<double> status_progress{-1.0};
+  std::atomic<std::uint8_t> status_action{0};
   robot::RobotDescription robot;
   std::unique_ptr<hal::Hal> hal;
   std::unique_ptr<hal::FaultInjectionHal> faults;  // wraps `hal` when faults are configured
@@ -989,6 +998,7 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
   s.hal_read = std::make_unique<HalReadTask>(io, *s.ch);
   s.estimator = std::make_unique<EstimatorTask>(*s.ch, s.robot, *s.model, cfg.estimator == "ground_truth", ec);
   s.monitor = std::make_unique<MonitorTask>(*s.ch, monitor_config(s.robot, false));
+  s.monitor->stop_requested = &s.stop_requested;
   control::WbcConfig wc;
   for (std::size_t j = 0; j < msg::kJoints; ++j) {
     wc.torque_limit[j] = s.robot.limits[j].tau_max;
@@ -1002,6 +1012,7 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     // The robot's transition timing and swing height (planning.yaml), the MPC's swings too.
     planning::swing_to::SwingToConfig tc;
     control::mpc::MpcConfig mc;
+    if (!cfg.control_yaml.empty()) mc = control::mpc::load_mpc_config(cfg.control_yaml, s.robot.name);
     if (swing_to) {
       tc = planning::swing_to::load_swing_to_config(cfg.planning_yaml, s.robot.name);
       mc.swing.apex_height = tc.apex;
@@ -1012,7 +1023,6 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     if (cfg.trace) {
       s.trace = std::make_unique<TrackingTrace>(kTraceCapacity);
       s.mpc->trace = s.trace.get();
-    if (!cfg.control_yaml.empty()) mc = control::mpc::load_mpc_config(cfg.control_yaml, s.robot.name);
     }
     if (swing_to) {
       // One feasibility model: the TO keeps the footholds the margin the planner required.
@@ -1102,13 +1112,31 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
   hal::Hal* h = &io;
   s.ex.set_tick_hook([this, h](Label, TimeNs t) {
     h->sync(t);
+    Impl& st = *impl_;
+    if (st.monitor->monitor.stopped(t)) st.ex.stop();
+    st.status_t.store(t, std::memory_order_relaxed);
+    st.status_action.store(static_cast<std::uint8_t>(st.monitor->monitor.action()), std::memory_order_relaxed);
 #ifdef QUADPIPS_HAVE_SIM
-    if (impl_->sim != nullptr && impl_->sim->judge().done()) impl_->ex.stop();
+    if (st.sim != nullptr) {
+      st.status_progress.store(st.sim->judge().progress(), std::memory_order_relaxed);
+      if (st.sim->judge().done()) st.ex.stop();
+    }
 #endif
   });
 }
 
 Stack::~Stack() = default;
+void Stack::request_stop() noexcept { impl_->stop_requested.store(true, std::memory_order_relaxed); }
+void Stack::stop_now() noexcept { impl_->ex.stop(); }
+StackStatus Stack::status() const {
+  const Impl& s = *impl_;
+  StackStatus r;
+  r.t = to_seconds(s.status_t.load(std::memory_order_relaxed));
+  r.progress = s.status_progress.load(std::memory_order_relaxed);
+  r.monitor_action = control::action_name(static_cast<msg::SafetyAction>(s.status_action.load(std::memory_order_relaxed)));
+  r.stopping = s.stop_requested.load(std::memory_order_relaxed);
+  return r;
+}
 exec::Executive& Stack::executive() { return impl_->ex; }
 hal::Hal& Stack::hal() { return *impl_->hal; }
 perception::LeggedEgocan* Stack::egocan() { return impl_->egocan ? &impl_->egocan->pipeline.egocan() : nullptr; }
@@ -1138,6 +1166,7 @@ StackReport Stack::report() const {
 #endif
   r.monitor_triggers = s.monitor->monitor.triggers();
   r.monitor_action = control::action_name(s.monitor->monitor.action());
+  r.operator_stop = s.monitor->monitor.stopping();
   r.commands_overridden = s.hal_write->overridden;
   for (const auto& t : s.ex.reports()) r.slips += t.stats.slips();
   r.timing_json = s.ex.to_json();
@@ -1158,7 +1187,8 @@ StackReport Stack::report() const {
     o << "mpc: updates " << s.mpc->updates << ", last cost " << s.mpc->cost << ", last violation " << s.mpc->violation
       << ", last command vx " << s.mpc->twist.vx << " m/s\n";
   }
-  o << "monitor: triggers " << mon.triggers() << ", commands overridden " << s.hal_write->overridden << "\n";
+  o << "monitor: triggers " << mon.triggers() << ", commands overridden " << s.hal_write->overridden
+    << (mon.stopping() ? ", stopped by the operator (held the stance, then damped)" : "") << "\n";
   std::array<control::MonitorEvent, control::SafetyMonitor::kLogCapacity> ev{};
   const std::size_t n = mon.events(ev);
   for (std::size_t i = 0; i < n; ++i) {
@@ -1255,7 +1285,8 @@ StackReport Stack::report() const {
   j["seed"] = s.cfg.seed;
   j["config_hash"] = cli::config_hash(s.cfg);
   j["outcome"] = r.outcome;
-  j["monitor"] = {{"triggers", r.monitor_triggers}, {"action", r.monitor_action}, {"commands_overridden", r.commands_overridden}};
+  j["monitor"] = {{"triggers", r.monitor_triggers}, {"action", r.monitor_action}, {"commands_overridden", r.commands_overridden},
+                  {"operator_stop", r.operator_stop}};
   nlohmann::ordered_json events = nlohmann::ordered_json::array();
   for (const auto& e : r.monitor_events) {
     events.push_back({{"t", e.t}, {"cause", e.cause}, {"action", e.action}, {"value", e.value}, {"joint", e.joint}});

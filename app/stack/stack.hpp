@@ -44,6 +44,7 @@ struct StackReport {
   std::string method;       // quadpips | smpc | emmpc | none
   std::uint64_t monitor_triggers = 0;
   std::string monitor_action;  // none | hold_stance | damp
+  bool operator_stop = false;  // the run ended on request_stop() (Ctrl-C): held, then damped
   std::uint64_t commands_overridden = 0;  // joint commands replaced by the monitor's
   std::uint64_t slips = 0;                // missed releases over all tasks
   std::uint32_t regions = 0;              // planar regions in the last update
@@ -60,6 +61,15 @@ struct StackReport {
   std::string replay_summary;        // hal: replay: the comparison, one fact per line
 };
 
+// What the stack is doing now, for a status line (quadpips run): read from any thread; the
+// executive's tick publishes it with relaxed atomic stores (no lock, no allocation).
+struct StackStatus {
+  double t = 0.0;             // s of logical time
+  double progress = -1.0;     // share of the start-goal distance covered (simulation; -1: none)
+  std::string monitor_action;       // none | hold_stance | damp
+  bool stopping = false;            // an operator stop is under way
+};
+
 class Stack {
  public:
   // Builds the backend, the modules and the tasks; a bad file throws config::ConfigError.
@@ -70,6 +80,12 @@ class Stack {
 
   // Runs for the configured duration (or until the trial is decided, in simulation).
   void run();
+  // Async-signal-safe (an atomic store each), for SIGINT / SIGTERM. request_stop(): the monitor
+  // holds the stance, damps after its stop_hold, and run() returns once that is done; the report
+  // is written as after any run. stop_now(): run() returns at the next tick (a second signal).
+  void request_stop() noexcept;
+  void stop_now() noexcept;
+  StackStatus status() const;
   StackReport report() const;
   // Writes trial.json, timing.json, report.json and summary.txt into `dir` (created).
   void write_report(const std::string& dir) const;

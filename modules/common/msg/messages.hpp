@@ -321,6 +321,7 @@ enum class MonitorCause : std::uint8_t {
   kOverrunStreak,   // the control rate group overran its budget repeatedly
   kBadFrame,
   kBadMessage,
+  kOperatorStop,    // the operator asked the stack to stop (SIGINT / SIGTERM): hold, then damp
 };
 enum class SafetyAction : std::uint8_t { kNone = 0, kHoldStance, kDamp };
 struct SafetyStatus {

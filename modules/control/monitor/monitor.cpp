@@ -32,6 +32,7 @@ const char* cause_name(MonitorCause c) {
     case MonitorCause::kOverrunStreak: return "overrun_streak";
     case MonitorCause::kBadFrame: return "bad_frame";
     case MonitorCause::kBadMessage: return "bad_message";
+    case MonitorCause::kOperatorStop: return "operator_stop";
   }
   return "?";
 }
@@ -48,6 +49,7 @@ const char* action_name(SafetyAction a) {
 SafetyMonitor::SafetyMonitor(const MonitorConfig& cfg) : cfg_(cfg), hold_q_(cfg.nominal_q) {}
 
 void SafetyMonitor::reset() noexcept {
+  if (stop_since_ >= 0) return;  // an operator stop ends the run
   action_ = SafetyAction::kNone;
   cause_ = MonitorCause::kNone;
   joint_bad_.fill(false);
@@ -148,7 +150,12 @@ msg::SafetyStatus SafetyMonitor::step(const MonitorInput& in) noexcept {
     raise(MonitorCause::kOverrunStreak, static_cast<double>(in.control_overrun_streak), -1);
   }
 
-  static_assert(kCauses > static_cast<std::size_t>(MonitorCause::kBadMessage));
+  if (in.stop_requested) {
+    if (stop_since_ < 0) stop_since_ = now;
+    raise(MonitorCause::kOperatorStop, to_seconds(now - stop_since_), -1);
+  }
+
+  static_assert(kCauses > static_cast<std::size_t>(MonitorCause::kOperatorStop));
   for (std::size_t c = 1; c < kCauses; ++c) {
     if (active[c] && !was_active_[c]) trigger(now, static_cast<MonitorCause>(c), value[c], joint[c]);
     was_active_[c] = active[c];
@@ -165,6 +172,12 @@ msg::SafetyStatus SafetyMonitor::step(const MonitorInput& in) noexcept {
       log_[logged_ % kLogCapacity] = MonitorEvent{now, cause_, action_, roll, -1};
       ++logged_;
     }
+  }
+  // An operator stop damps once its hold has lasted stop_hold, settled or not.
+  if (stop_since_ >= 0 && action_ != SafetyAction::kDamp && now - stop_since_ >= cfg_.stop_hold) {
+    action_ = SafetyAction::kDamp;
+    log_[logged_ % kLogCapacity] = MonitorEvent{now, MonitorCause::kOperatorStop, action_, to_seconds(now - stop_since_), -1};
+    ++logged_;
   }
   msg::SafetyStatus out;
   out.t_sample = in.snapshot != nullptr ? in.snapshot->t_sample : now;

@@ -5,7 +5,9 @@
 // aborts the reference and holds the stance (stiff joint PD at the joints' last good positions,
 // closed by the motor drivers themselves, so it holds even without fresh sensor data); if the
 // hold does not settle the robot within `hold_timeout` it damps (kp = 0). The state latches until
-// reset(). Every trigger is counted per cause and logged with its time and value.
+// reset(). Every trigger is counted per cause and logged with its time and value. An operator stop
+// (MonitorInput::stop_requested) is the orderly end of a run: hold the stance, then damp after
+// `stop_hold` whatever the attitude, and stay damped (reset() does not undo it).
 //
 // Real-time: step() allocates nothing, locks nothing, throws nothing.
 #include <array>
@@ -25,6 +27,8 @@ struct MonitorConfig {
   std::uint32_t frozen_imu_samples = 50;  // identical IMU samples in a row
   std::uint32_t overrun_streak = 10;  // consecutive control-group overruns
   TimeNs hold_timeout = 1000 * kNsPerMs;  // hold must settle (attitude back in range) by then
+  TimeNs stop_hold = 1000 * kNsPerMs;  // an operator stop holds the stance this long, then damps
+  TimeNs stop_damp = 500 * kNsPerMs;   // and is over (stopped()) once it has damped this long
   double settle_factor = 0.5;         // "settled": roll/pitch below this share of the limits
   msg::Joints hold_kp{};              // stiff stance hold
   msg::Joints hold_kd{};
@@ -39,6 +43,7 @@ struct MonitorInput {
   const msg::SensorSnapshot* snapshot = nullptr;  // newest snapshot (may be old)
   const msg::BaseState* state = nullptr;          // newest estimate (may be null / invalid)
   std::uint32_t control_overrun_streak = 0;       // from the executive's accounting
+  bool stop_requested = false;  // the operator asked to stop: hold the stance, damp after stop_hold
 };
 
 struct MonitorEvent {
@@ -55,7 +60,7 @@ const char* action_name(msg::SafetyAction a);
 class SafetyMonitor {
  public:
   static constexpr std::size_t kLogCapacity = 64;
-  static constexpr std::size_t kCauses = 12;  // MonitorCause values
+  static constexpr std::size_t kCauses = 12;  // MonitorCause values (and room)
 
   explicit SafetyMonitor(const MonitorConfig& cfg);
 
@@ -70,6 +75,9 @@ class SafetyMonitor {
   void reset() noexcept;
 
   msg::SafetyAction action() const { return action_; }
+  bool stopping() const { return stop_since_ >= 0; }
+  // The operator stop has held and damped for its whole time at `now`: the run may end.
+  bool stopped(TimeNs now) const { return stop_since_ >= 0 && now - stop_since_ >= cfg_.stop_hold + cfg_.stop_damp; }
   std::uint64_t count(msg::MonitorCause c) const { return counts_[static_cast<std::size_t>(c)]; }
   std::uint64_t triggers() const { return triggers_; }
   // Events oldest first; at most kLogCapacity are kept (older ones are overwritten, counted).
@@ -83,6 +91,7 @@ class SafetyMonitor {
   msg::SafetyAction action_ = msg::SafetyAction::kNone;
   msg::MonitorCause cause_ = msg::MonitorCause::kNone;
   TimeNs hold_since_ = 0;
+  TimeNs stop_since_ = -1;  // when the operator stop was first seen (-1: none)
   TimeNs last_fresh_ = -1;
   std::uint32_t imu_same_ = 0;
   msg::ImuSample last_imu_{};

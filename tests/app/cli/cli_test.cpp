@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "common/testing/subprocess.hpp"
@@ -67,6 +68,36 @@ TEST(Cli, BadRunArgumentsStopBeforeTheRun) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("report_dir '" + (file / "report").string() + "': cannot create it"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("nothing was run"), std::string::npos) << r.out;
+}
+
+// Ctrl-C while walking: the first SIGINT makes the monitor hold the stance, then damp, and the
+// run still ends with its report (before: the process died and wrote nothing). The status line
+// (--progress, as on a terminal) says what the run is doing while it runs.
+TEST(Cli, InterruptHoldsDampsAndWritesTheReport) {
+  const auto dir = std::filesystem::temp_directory_path() / "quadpips_cli_test" / "interrupted";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string log = (dir / "run.log").string();
+  const std::string cmd = std::string(QUADPIPS_BINARY) + " run --config " + quadpips::testing::source_path("config/stack.yaml") +
+                          " --duration 600 --progress --report-dir " + (dir / "report").string() + " > " + log + " 2>&1 & pid=$!; " +
+                          "for i in $(seq 1 1200); do grep -q 'real time' " + log + " && break; sleep 0.1; done; " +
+                          "kill -INT $pid; wait $pid; echo \"exit $?\"; cat " + log;
+  const Result r = quadpips::testing::run_command(cmd);
+  EXPECT_NE(r.out.find("exit 0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("x real time"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stopped on request: held the stance, then damped"), std::string::npos) << r.out;
+  std::ifstream summary(dir / "report" / "summary.txt");
+  std::stringstream text;
+  text << summary.rdbuf();
+  const std::string s = text.str();
+  EXPECT_NE(s.find("stopped by the operator"), std::string::npos) << s;
+  EXPECT_NE(s.find("operator_stop -> hold_stance"), std::string::npos) << s;
+  EXPECT_NE(s.find("operator_stop -> damp"), std::string::npos) << s;
+  EXPECT_TRUE(std::filesystem::exists(dir / "report" / "trial.json"));
+  std::ifstream report(dir / "report" / "report.json");
+  std::stringstream json;
+  json << report.rdbuf();
+  EXPECT_NE(json.str().find("\"operator_stop\": true"), std::string::npos) << json.str();
 }
 
 TEST(Cli, TimingVerifiesBudgets) {

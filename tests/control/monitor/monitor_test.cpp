@@ -38,6 +38,7 @@ struct Harness {
   SafetyMonitor mon{config()};
   msg::SensorSnapshot snap;
   TimeNs t = 0;
+  bool stop = false;  // the operator's stop request
   msg::SafetyStatus tick(bool fresh = true, std::uint32_t overruns = 0) {
     t += kNsPerMs;
     MonitorInput in;
@@ -45,6 +46,7 @@ struct Harness {
     in.snapshot_fresh = fresh;
     in.snapshot = &snap;
     in.control_overrun_streak = overruns;
+    in.stop_requested = stop;
     return mon.step(in);
   }
   void run_healthy(int ms) {
@@ -140,6 +142,42 @@ TEST(SafetyMonitor, TippingThatHoldCannotStopEndsInDamping) {
   ASSERT_TRUE(h.mon.safe_command(cmd));
   EXPECT_EQ(cmd.mode, msg::CommandMode::kDamp);
   for (std::size_t j = 0; j < msg::kJoints; ++j) EXPECT_EQ(cmd.kp[j], 0.0);
+}
+
+// Ctrl-C on a healthy, upright robot: hold the stance (stiff, at the joints of the moment), then
+// damp after stop_hold although nothing is wrong, once, and stay damped through reset().
+TEST(SafetyMonitor, OperatorStopHoldsThenDamps) {
+  Harness h;
+  h.run_healthy(100);
+  const msg::Joints q_at_stop = h.snap.q;
+  h.stop = true;
+  h.run_healthy(1);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance);
+  EXPECT_TRUE(h.mon.stopping());
+  msg::JointCommand cmd;
+  ASSERT_TRUE(h.mon.safe_command(cmd));
+  EXPECT_EQ(cmd.mode, msg::CommandMode::kActive);
+  for (std::size_t j = 0; j < msg::kJoints; ++j) {
+    EXPECT_EQ(cmd.kp[j], 60.0);
+    EXPECT_DOUBLE_EQ(cmd.q[j], q_at_stop[j]);
+  }
+  h.run_healthy(990);  // still inside stop_hold (1 s): holding, although the robot is settled
+  EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance);
+  h.run_healthy(20);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kDamp);
+  ASSERT_TRUE(h.mon.safe_command(cmd));
+  EXPECT_EQ(cmd.mode, msg::CommandMode::kDamp);
+  EXPECT_EQ(h.mon.count(MonitorCause::kOperatorStop), 1u);  // one event, not one per step
+  h.mon.reset();
+  h.run_healthy(10);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kDamp);
+  std::array<MonitorEvent, SafetyMonitor::kLogCapacity> ev;
+  const std::size_t n = h.mon.events(ev);
+  ASSERT_EQ(n, 2u);
+  EXPECT_EQ(ev[0].cause, MonitorCause::kOperatorStop);
+  EXPECT_EQ(ev[0].action, SafetyAction::kHoldStance);
+  EXPECT_EQ(ev[1].action, SafetyAction::kDamp);
+  EXPECT_STREQ(cause_name(MonitorCause::kOperatorStop), "operator_stop");
 }
 
 TEST(SafetyMonitor, JointVelocityTorqueAndOverrunStreak) {
