@@ -20,8 +20,30 @@ static_assert(std::is_standard_layout_v<msg::SensorSnapshot> && std::is_standard
 namespace {
 
 // Fixed part of the header (README.md, "Header").
-constexpr std::size_t kOffVersion = 8, kOffEndian = 12, kOffHeaderSize = 16, kOffSizes = 20, kOffFingerprint = 48,
-                      kOffSeed = 56, kOffConfigHash = 64, kFixedHeader = 72;
+constexpr std::size_t kOffVersion = 8, kOffEndian = 12, kOffHeaderSize = 16, kOffSizes = 20, kOffHeaderCrc = 44,
+                      kOffFingerprint = 48, kOffSeed = 56, kOffConfigHash = 64, kFixedHeader = 72;
+
+// Slicing-by-8 tables of the reflected CRC-32C.
+struct Crc32cTables {
+  std::array<std::array<std::uint32_t, 256>, 8> t{};
+  constexpr Crc32cTables() {
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1u) != 0 ? (c >> 1) ^ 0x82F63B78u : c >> 1;
+      t[0][i] = c;
+    }
+    for (std::size_t s = 1; s < 8; ++s) {
+      for (std::size_t i = 0; i < 256; ++i) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xffu];
+    }
+  }
+};
+constexpr Crc32cTables kCrc32c{};
+
+std::string hex32(std::uint32_t v) {
+  char b[16];
+  std::snprintf(b, sizeof b, "0x%08x", v);
+  return b;
+}
 constexpr std::array<const char*, 6> kSizeNames{"sizeof(msg::SensorSnapshot)", "sizeof(msg::DepthImage)",
                                                 "offsetof(msg::DepthImage, depth)", "sizeof(msg::GroundTruth)",
                                                 "sizeof(msg::JointCommand)", "sizeof(log::EndRecord)"};
@@ -29,6 +51,26 @@ constexpr std::array<const char*, 6> kSizeNames{"sizeof(msg::SensorSnapshot)", "
 std::array<std::uint32_t, 6> sizes_of(const Layout& l) {
   return {l.sensor_snapshot, l.depth_image, l.depth_prefix, l.ground_truth, l.joint_command, l.end_record};
 }
+
+}  // namespace
+
+std::uint32_t crc32c(const void* data, std::size_t size, std::uint32_t crc) noexcept {
+  const auto* p = static_cast<const unsigned char*>(data);
+  const auto& t = kCrc32c.t;
+  std::uint32_t c = ~crc;
+  for (; size >= 8; size -= 8, p += 8) {
+    std::uint32_t lo, hi;
+    std::memcpy(&lo, p, 4);
+    std::memcpy(&hi, p + 4, 4);
+    lo ^= c;
+    c = t[7][lo & 0xffu] ^ t[6][(lo >> 8) & 0xffu] ^ t[5][(lo >> 16) & 0xffu] ^ t[4][lo >> 24] ^ t[3][hi & 0xffu] ^
+        t[2][(hi >> 8) & 0xffu] ^ t[1][(hi >> 16) & 0xffu] ^ t[0][hi >> 24];
+  }
+  for (; size > 0; --size, ++p) c = (c >> 8) ^ t[0][(c ^ *p) & 0xffu];
+  return ~c;
+}
+
+namespace {
 
 std::uint64_t mix(std::uint64_t h, std::size_t v) {
   for (int i = 0; i < 8; ++i) {
@@ -192,6 +234,7 @@ std::vector<std::byte> encode_header(const LogMeta& meta) {
     if (!s->empty()) std::memcpy(b.data() + at + 4, s->data(), s->size());
     at += 4 + s->size();
   }
+  put<std::uint32_t>(b, kOffHeaderCrc, crc32c(b.data(), b.size()));  // over the header with this field 0
   return b;
 }
 
@@ -271,6 +314,16 @@ LogHeader decode_header(const std::byte* d, std::size_t size, const std::string&
   if (fnv1a64(h.meta.config_text) != h.config_hash) {
     throw LogError(file, kOffConfigHash, "config hash: expected fnv1a64 of the config text in the header, found a different value");
   }
+  // Last, so that the checks above name what they find; this one catches the rest (a changed
+  // character of a name, the padding).
+  const auto stored = get<std::uint32_t>(d, kOffHeaderCrc);
+  std::uint32_t crc = crc32c(d, kOffHeaderCrc);
+  const std::uint32_t zero = 0;
+  crc = crc32c(&zero, 4, crc);
+  crc = crc32c(d + kOffHeaderCrc + 4, hsize - kOffHeaderCrc - 4, crc);
+  if (crc != stored) {
+    throw LogError(file, kOffHeaderCrc, expected_found("header checksum (CRC-32C)", hex32(crc) + " (of the header bytes)", hex32(stored)));
+  }
   return h;
 }
 
@@ -311,6 +364,8 @@ bool LogWriter::write(RecordType type, TimeNs time, std::uint64_t index, const v
   r.payload_size = static_cast<std::uint32_t>(size);
   r.time = time;
   r.index = index;
+  r.header_crc = crc32c(&r, kRecordHeaderCrcBytes);
+  r.payload_crc = size > 0 ? crc32c(payload, size) : 0;
   bool ok = std::fwrite(&r, sizeof r, 1, file_) == 1;
   if (ok && size > 0) ok = std::fwrite(payload, 1, size, file_) == size;
   if (!ok) {
@@ -356,6 +411,9 @@ LogReader::LogReader(const std::string& path) : path_(path) {
   try {
     header_ = decode_header(data_, static_cast<std::size_t>(size_), path);
     std::uint64_t at = header_.size;
+    std::array<bool, kStreams> seen{};
+    std::array<std::uint64_t, kStreams> last_index{};
+    std::array<TimeNs, kStreams> last_time{};
     while (at < size_) {
       const std::uint64_t left = size_ - at;
       if (left < sizeof(RecordHeader)) {
@@ -366,6 +424,11 @@ LogReader::LogReader(const std::string& path) : path_(path) {
       }
       RecordHeader r;
       std::memcpy(&r, data_ + at, sizeof r);
+      const std::uint32_t header_crc = crc32c(data_ + at, kRecordHeaderCrcBytes);
+      if (header_crc != r.header_crc) {
+        throw LogError(path, at, expected_found("record header checksum (CRC-32C)", hex32(header_crc) + " (of its type, size, time and index)",
+                                                hex32(r.header_crc)));
+      }
       if (r.type < kMinRecordType || r.type > kMaxRecordType) {
         throw LogError(path, at, expected_found("record type", std::to_string(kMinRecordType) + ".." +
                                                 std::to_string(kMaxRecordType), std::to_string(r.type)));
@@ -387,9 +450,31 @@ LogReader::LogReader(const std::string& path) : path_(path) {
         throw LogError(path, at, expected_found(std::string(record_type_name(type)) + " record payload size",
                                                 expected, std::to_string(r.payload_size)));
       }
+      const std::uint32_t payload_crc = r.payload_size > 0 ? crc32c(p, r.payload_size) : 0;
+      if (payload_crc != r.payload_crc) {
+        throw LogError(path, at, expected_found(std::string(record_type_name(type)) + " record payload checksum (CRC-32C)",
+                                                hex32(payload_crc) + " (of its " + std::to_string(r.payload_size) + " bytes)",
+                                                hex32(r.payload_crc)));
+      }
       if (have_end_) {
         throw LogError(path, at, expected_found("record after the end record", "end of file",
                                                 std::string("a ") + record_type_name(type) + " record"));
+      }
+      if (type != RecordType::kEnd) {  // per stream: the index increases, the time does not go back
+        const std::size_t si = static_cast<std::size_t>(r.type) - 1;
+        if (seen[si] && r.index <= last_index[si]) {
+          throw LogError(path, at, expected_found(std::string(record_type_name(type)) + " record index",
+                                                  "more than " + std::to_string(last_index[si]) + " (the stream's previous)",
+                                                  std::to_string(r.index)));
+        }
+        if (seen[si] && r.time < last_time[si]) {
+          throw LogError(path, at, expected_found(std::string(record_type_name(type)) + " record time",
+                                                  "at least " + std::to_string(last_time[si]) + " ns (the stream's previous)",
+                                                  std::to_string(r.time) + " ns"));
+        }
+        seen[si] = true;
+        last_index[si] = r.index;
+        last_time[si] = r.time;
       }
       if (type == RecordType::kEnd) {
         std::memcpy(&end_, p, sizeof end_);

@@ -25,7 +25,7 @@
 namespace quadpips::hal::log {
 
 inline constexpr std::array<char, 8> kMagic{'Q', 'P', 'I', 'P', 'S', 'L', 'O', 'G'};
-inline constexpr std::uint32_t kFormatVersion = 1;
+inline constexpr std::uint32_t kFormatVersion = 2;  // 2: CRC-32C of the header and of every record
 inline constexpr std::uint32_t kEndianMark = 0x01020304u;  // written in host order; little-endian expected
 // Record time of what was handed out before the first sync().
 inline constexpr TimeNs kBeforeFirstSync = INT64_MIN;
@@ -47,8 +47,16 @@ struct RecordHeader {
   std::uint32_t payload_size = 0;  // bytes
   TimeNs time = 0;                 // logical time of the sync() in effect when it was handed out
   std::uint64_t index = 0;         // per-stream sequence number (gaps: records the recorder dropped)
+  // CRC-32C of the 24 bytes above: a damaged size, time or index is corruption, not a cut tail.
+  std::uint32_t header_crc = 0;
+  std::uint32_t payload_crc = 0;   // CRC-32C of the payload (0 bytes: 0)
 };
-static_assert(sizeof(RecordHeader) == 24 && std::is_trivially_copyable_v<RecordHeader>);
+static_assert(sizeof(RecordHeader) == 32 && std::is_trivially_copyable_v<RecordHeader>);
+inline constexpr std::size_t kRecordHeaderCrcBytes = 24;
+
+// CRC-32C (Castagnoli, reflected polynomial 0x82F63B78, initial and final XOR 0xFFFFFFFF), the
+// checksum of iSCSI and ext4; crc32c("123456789") = 0xE3069283. `crc` chains calls over pieces.
+std::uint32_t crc32c(const void* data, std::size_t size, std::uint32_t crc = 0) noexcept;
 
 // Streams that carry a payload, in the order of EndRecord's arrays.
 enum class Stream : std::uint8_t { kSync = 0, kSensors, kDepth, kGroundTruth, kCommand };
@@ -160,10 +168,11 @@ struct RecordRef {
   std::uint32_t payload_size = 0;
 };
 
-// Maps a log read-only and indexes its records (each validated: known type, payload size that
-// fits its struct). A bad header or a corrupt record throws LogError; a truncated last record
-// (the recorder died mid-write) is not an error: the records before it are kept and
-// truncation() says where and what was expected.
+// Maps a log read-only and indexes its records (each validated: its checksums, a known type, a
+// payload size that fits its struct, per stream an index that increases and a time that does not
+// go back). A bad header or a corrupt record throws LogError; a truncated last record (the
+// recorder died mid-write: an intact record header whose payload the file ends inside) is not an
+// error: the records before it are kept and truncation() says where and what was expected.
 class LogReader {
  public:
   explicit LogReader(const std::string& path);

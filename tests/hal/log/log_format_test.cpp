@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <random>
 #include <thread>
 
 #include "hal/log/log_format.hpp"
@@ -230,6 +231,11 @@ class BadFile : public ::testing::Test {
     ADD_FAILURE() << "no error";
     return "";
   }
+  // A writer's record header at `at` after a patch: its header checksum recomputed, so that the
+  // checks behind it see the patched field.
+  static void reseal(std::vector<char>& b, std::size_t at) {
+    patch<std::uint32_t>(b, at + log::kRecordHeaderCrcBytes, log::crc32c(b.data() + at, log::kRecordHeaderCrcBytes));
+  }
   std::string good_, bad_;
   std::vector<char> bytes_;
   std::size_t header_size_ = 0;
@@ -257,7 +263,8 @@ TEST_F(BadFile, NotALogAtAll) {
 TEST_F(BadFile, WrongVersion) {
   auto b = bytes_;
   patch<std::uint32_t>(b, 8, 7);
-  EXPECT_EQ(error_of(b), bad_ + ": byte offset 8: format version: expected 1 (this build), found 7");
+  EXPECT_EQ(error_of(b), bad_ + ": byte offset 8: format version: expected " + std::to_string(log::kFormatVersion) +
+                            " (this build), found 7");
 }
 
 TEST_F(BadFile, ChangedStructSize) {
@@ -311,6 +318,7 @@ TEST_F(BadFile, UnknownRecordType) {
   auto b = bytes_;
   const std::size_t at = static_cast<std::size_t>(records_[5].offset);
   patch<std::uint32_t>(b, at, 99);
+  reseal(b, at);
   std::uint64_t off = 0;
   const std::string e = error_of(b, &off);
   EXPECT_EQ(off, at);
@@ -323,6 +331,7 @@ TEST_F(BadFile, WrongPayloadSize) {
   while (records_[i].type != log::RecordType::kSensors) ++i;
   const std::size_t at = static_cast<std::size_t>(records_[i].offset);
   patch<std::uint32_t>(b, at + 4, 16);
+  reseal(b, at);
   std::uint64_t off = 0;
   const std::string e = error_of(b, &off);
   EXPECT_EQ(off, at);
@@ -374,7 +383,86 @@ TEST_F(BadFile, TruncatedTailIsReportedAndTheRestReplays) {
   spit(bad_, b);
   ReplayHal h2(bad_);
   EXPECT_EQ(h2.truncation(), bad_ + ": byte offset " + std::to_string(at) +
-                                 ": truncated record: expected 24-byte record header, found 7 bytes (end of file)");
+                                 ": truncated record: expected 32-byte record header, found 7 bytes (end of file)");
+}
+
+TEST(LogFormat, Crc32cIsCastagnolis) {
+  EXPECT_EQ(log::crc32c("123456789", 9), 0xE3069283u);  // the standard check value
+  EXPECT_EQ(log::crc32c("", 0), 0u);
+  std::vector<unsigned char> v(1000);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<unsigned char>(i * 7 + 3);
+  // Chained over pieces (any split, any alignment) = one call; one flipped bit changes it.
+  for (const std::size_t cut : {std::size_t{1}, std::size_t{7}, std::size_t{333}, std::size_t{999}}) {
+    EXPECT_EQ(log::crc32c(v.data() + cut, v.size() - cut, log::crc32c(v.data(), cut)), log::crc32c(v.data(), v.size())) << cut;
+  }
+  const std::uint32_t before = log::crc32c(v.data(), v.size());
+  v[500] ^= 0x10;
+  EXPECT_NE(log::crc32c(v.data(), v.size()), before);
+}
+
+// Every single-byte change of a record (header or payload) is found: the log is refused at that
+// record, never replayed as "identical" (before: 21 of 50 flipped logs replayed as identical).
+TEST_F(BadFile, EveryChangedByteOfARecordIsFound) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<std::size_t> where(header_size_, bytes_.size() - 1);
+  for (int trial = 0; trial < 300; ++trial) {
+    auto b = bytes_;
+    const std::size_t i = where(rng);
+    b[i] = static_cast<char>(b[i] ^ static_cast<char>(1 + rng() % 255));
+    std::size_t rec = 0;
+    while (rec + 1 < records_.size() && records_[rec + 1].offset <= i) ++rec;
+    std::uint64_t off = 0;
+    const std::string e = error_of(b, &off);
+    EXPECT_NE(e, "") << "byte " << i;
+    // Found at the record that holds the byte (or at the end record, after the last indexed one).
+    EXPECT_TRUE(off == records_[rec].offset || rec + 1 == records_.size()) << "byte " << i << ": " << e;
+  }
+}
+
+// A flipped bit in a sync record's time is corruption (before: the run length came from it and the
+// replay hung); so is a payload size that runs past the end of the file in the middle of the log
+// (before: taken for a cut tail and replayed as "identical" on half the records).
+TEST_F(BadFile, DamagedTimeOrSizeMidFileIsCorruptionNotATruncation) {
+  std::size_t i = 10;
+  while (records_[i].type != log::RecordType::kSync) ++i;
+  auto b = bytes_;
+  const std::size_t at = static_cast<std::size_t>(records_[i].offset);
+  b[at + 8 + 6] = static_cast<char>(b[at + 8 + 6] ^ 0x04);
+  EXPECT_NE(error_of(b).find("byte offset " + std::to_string(at) + ": record header checksum (CRC-32C)"), std::string::npos);
+  b = bytes_;
+  patch<std::uint32_t>(b, at + 4, 1u << 30);
+  EXPECT_NE(error_of(b).find("byte offset " + std::to_string(at) + ": record header checksum (CRC-32C)"), std::string::npos);
+  // The payload of a sensors record.
+  std::size_t k = 10;
+  while (records_[k].type != log::RecordType::kSensors) ++k;
+  b = bytes_;
+  const std::size_t pk = static_cast<std::size_t>(records_[k].offset) + sizeof(log::RecordHeader) + 17;
+  b[pk] = static_cast<char>(b[pk] ^ 0x01);
+  EXPECT_NE(error_of(b).find("sensors record payload checksum (CRC-32C)"), std::string::npos);
+  // A changed character of the robot name in the file header.
+  b = bytes_;
+  b[72 + 4] = static_cast<char>(b[72 + 4] ^ 0x20);
+  EXPECT_NE(error_of(b).find("byte offset 44: header checksum (CRC-32C)"), std::string::npos);
+}
+
+// Per stream the index increases and the time does not go back (checksums intact: a writer bug or
+// a spliced file).
+TEST_F(BadFile, IndexAndTimeMustMoveForward) {
+  std::size_t a = 10;
+  while (records_[a].type != log::RecordType::kSensors) ++a;
+  std::size_t c = a + 1;
+  while (records_[c].type != log::RecordType::kSensors) ++c;
+  auto b = bytes_;
+  const std::size_t at = static_cast<std::size_t>(records_[c].offset);
+  patch<std::uint64_t>(b, at + 16, records_[a].index);
+  reseal(b, at);
+  EXPECT_NE(error_of(b).find("byte offset " + std::to_string(at) + ": sensors record index: expected more than " +
+                             std::to_string(records_[a].index)),
+            std::string::npos);
+  b = bytes_;
+  patch<std::int64_t>(b, at + 8, records_[a].time - 1);
+  reseal(b, at);
+  EXPECT_NE(error_of(b).find("byte offset " + std::to_string(at) + ": sensors record time: expected at least"), std::string::npos);
 }
 
 TEST_F(BadFile, RecordAfterTheEnd) {
