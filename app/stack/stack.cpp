@@ -1172,7 +1172,9 @@ StackReport Stack::report() const {
   r.timing_json = s.ex.to_json();
   r.timing_table = s.ex.format_table();
   std::ostringstream o;
-  const hal::HalCounters hc = s.hal->counters();
+  // The counters of the HAL the tasks talk to (with `faults:`, the injection's: a withheld
+  // snapshot is a stale read there).
+  const hal::HalCounters hc = s.faults ? s.faults->counters() : s.hal->counters();
   o << "backend " << s.hal->backend() << ", robot " << s.robot.name << ", seed " << s.cfg.seed << "\n";
   o << "hal: snapshots " << hc.snapshots << ", stale reads " << hc.stale_reads << ", depth frames "
     << hc.depth_frames << ", dropped frames " << hc.dropped_frames << ", bad messages " << hc.bad_messages

@@ -26,6 +26,7 @@ bool FaultInjectionHal::read_sensors(msg::SensorSnapshot& out) {
   if (!inner_.read_sensors(s)) return false;
   if (active(Fault::Kind::kDropSnapshots)) {
     ++injected_;
+    ++withheld_;
     return false;  // the link is silent: nothing new arrives
   }
   const Fault* f = nullptr;

@@ -37,7 +37,13 @@ class FaultInjectionHal final : public Hal {
     inner_.sync(t);
   }
   bool ground_truth(msg::GroundTruth& out) override { return inner_.ground_truth(out); }
-  HalCounters counters() const override { return inner_.counters(); }
+  // What the stack saw: a withheld snapshot is a stale read, not a snapshot handed out.
+  HalCounters counters() const override {
+    HalCounters c = inner_.counters();
+    c.snapshots -= withheld_;
+    c.stale_reads += withheld_;
+    return c;
+  }
 
   std::uint64_t injected() const { return injected_; }
 
@@ -50,6 +56,7 @@ class FaultInjectionHal final : public Hal {
   msg::ImuSample frozen_{};
   bool have_frozen_ = false;
   std::uint64_t injected_ = 0;
+  std::uint64_t withheld_ = 0;  // snapshots drop_snapshots kept from the stack
 };
 
 }  // namespace quadpips::hal

@@ -70,6 +70,11 @@ TEST_P(StackOnRobot, InjectedFaultsTriggerTheMonitorAndTheRobotStaysUp) {
     EXPECT_GT(r.commands_overridden, 2000u);
     EXPECT_EQ(r.outcome, "running") << "the robot must not fall\n" << r.summary;
     EXPECT_GT(base_height(s), 0.85 * robot.nominal_base_height) << fc.cause;
+    if (fc.kind == hal::Fault::Kind::kDropSnapshots) {  // counted where they happen (before: "stale reads 0")
+      const auto at = r.summary.find("stale reads ");
+      ASSERT_NE(at, std::string::npos) << r.summary;
+      EXPECT_GE(std::stoul(r.summary.substr(at + 12)), 50u) << r.summary;
+    }
   }
 }
 
