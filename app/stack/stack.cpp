@@ -232,7 +232,7 @@ struct MpcTask final : Task {
   control::ContactSequence sequence{};
   TrackingTrace* trace = nullptr;  // `trace:`: what each update saw and tracked
   const model::RigidBodyModel& model;
-  std::unique_ptr<model::ModelData> model_data = std::make_unique<model::ModelData>();  // the trace's full CoM
+  std::unique_ptr<model::ModelData> model_data;  // the trace's whole-robot CoM (with `trace` only)
   MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::mpc::MpcConfig& mc,
           const control::Gait& g, double v, bool use_regions, bool use_reference)
       : ch(c), mpc(m, r, mc), gait_spec(g), gait(g, 0.0), speed(v), on_regions(use_regions),
@@ -1023,6 +1023,7 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     if (cfg.trace) {
       s.trace = std::make_unique<TrackingTrace>(kTraceCapacity);
       s.mpc->trace = s.trace.get();
+      s.mpc->model_data = std::make_unique<model::ModelData>();
     }
     if (swing_to) {
       // One feasibility model: the TO keeps the footholds the margin the planner required.

@@ -62,6 +62,11 @@ void SafetyMonitor::remember_good_joints(const msg::SensorSnapshot& s) noexcept 
   }
 }
 
+void SafetyMonitor::log(const MonitorEvent& e) noexcept {
+  log_[logged_ % kLogCapacity] = e;
+  ++logged_;
+}
+
 void SafetyMonitor::trigger(TimeNs t, MonitorCause cause, double value, int joint) noexcept {
   ++counts_[static_cast<std::size_t>(cause)];
   ++triggers_;
@@ -70,8 +75,7 @@ void SafetyMonitor::trigger(TimeNs t, MonitorCause cause, double value, int join
     cause_ = cause;
     hold_since_ = t;
   }
-  log_[logged_ % kLogCapacity] = MonitorEvent{t, cause, action_, value, static_cast<std::int16_t>(joint)};
-  ++logged_;
+  log(MonitorEvent{t, cause, action_, value, static_cast<std::int16_t>(joint)});
 }
 
 msg::SafetyStatus SafetyMonitor::step(const MonitorInput& in) noexcept {
@@ -169,15 +173,13 @@ msg::SafetyStatus SafetyMonitor::step(const MonitorInput& in) noexcept {
                          std::fabs(pitch) < cfg_.settle_factor * cfg_.max_pitch;
     if (!settled) {
       action_ = SafetyAction::kDamp;
-      log_[logged_ % kLogCapacity] = MonitorEvent{now, cause_, action_, roll, -1};
-      ++logged_;
+      log(MonitorEvent{now, cause_, action_, roll, -1});
     }
   }
   // An operator stop damps once its hold has lasted stop_hold, settled or not.
   if (stop_since_ >= 0 && action_ != SafetyAction::kDamp && now - stop_since_ >= cfg_.stop_hold) {
     action_ = SafetyAction::kDamp;
-    log_[logged_ % kLogCapacity] = MonitorEvent{now, MonitorCause::kOperatorStop, action_, to_seconds(now - stop_since_), -1};
-    ++logged_;
+    log(MonitorEvent{now, MonitorCause::kOperatorStop, action_, to_seconds(now - stop_since_), -1});
   }
   msg::SafetyStatus out;
   out.t_sample = in.snapshot != nullptr ? in.snapshot->t_sample : now;

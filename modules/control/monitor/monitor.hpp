@@ -60,7 +60,7 @@ const char* action_name(msg::SafetyAction a);
 class SafetyMonitor {
  public:
   static constexpr std::size_t kLogCapacity = 64;
-  static constexpr std::size_t kCauses = 12;  // MonitorCause values (and room)
+  static constexpr std::size_t kCauses = 12;  // MonitorCause values
 
   explicit SafetyMonitor(const MonitorConfig& cfg);
 
@@ -85,6 +85,7 @@ class SafetyMonitor {
 
  private:
   void trigger(TimeNs t, msg::MonitorCause cause, double value, int joint) noexcept;
+  void log(const MonitorEvent& e) noexcept;  // into the ring of the last kLogCapacity events
   void remember_good_joints(const msg::SensorSnapshot& s) noexcept;
 
   MonitorConfig cfg_;
