@@ -150,7 +150,7 @@ void add_run(CLI::App& app, int& exit_code) {
     sigaction(SIGINT, &old_int, nullptr);
     sigaction(SIGTERM, &old_term, nullptr);
     const app::StackReport r = stack->report();
-    if (r.operator_stop) std::fprintf(stderr, "quadpips run: stopped on request: held the stance, then damped; writing the report\n");
+    if (r.operator_stop) std::fprintf(stderr, "quadpips run: stopped on request: %s; writing the report\n", r.operator_stop_how.c_str());
     std::printf("%s\n%s", r.summary.c_str(), r.timing_table.c_str());
     if (!sc.report_dir.empty()) {
       stack->write_report(sc.report_dir);

@@ -128,6 +128,7 @@ struct MonitorTask final : Task {
   msg::SensorSnapshot snap{};
   msg::BaseState state{};
   msg::JointCommand safe{};
+  msg::ControlStatus control{};
   std::uint64_t last_seq = UINT64_MAX;
   const std::atomic<bool>* stop_requested = nullptr;  // Stack::request_stop()
   MonitorTask(Channels& c, const control::MonitorConfig& cfg) : ch(c), monitor(cfg) {}
@@ -141,6 +142,7 @@ struct MonitorTask final : Task {
     in.state = have_state ? &state : nullptr;
     in.control_overrun_streak = control_stats ? control_stats->overrun_streak() : 0;
     in.stop_requested = stop_requested != nullptr && stop_requested->load(std::memory_order_relaxed);
+    if (ch.control_status.read(c.read_same_group, control) != kNoLabel) in.reference_contact = control.contact;
     last_seq = have ? snap.seq : last_seq;
     const msg::SafetyStatus status = monitor.step(in);
     ch.safety.write(status, c.publish_now);
@@ -231,6 +233,10 @@ struct MpcTask final : Task {
   TimeNs max_lateness = 0;
   control::ContactSequence sequence{};
   TrackingTrace* trace = nullptr;  // `trace:`: what each update saw and tracked
+  // Stack::request_stop(): the walk ends - the swings in progress land, then the robot stands on
+  // a zero twist, which the monitor's hold takes over.
+  const std::atomic<bool>* stop_requested = nullptr;
+  bool stopping = false;
   const model::RigidBodyModel& model;
   std::unique_ptr<model::ModelData> model_data;  // the trace's whole-robot CoM (with `trace` only)
   MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::mpc::MpcConfig& mc,
@@ -348,7 +354,15 @@ struct MpcTask final : Task {
     }
     ch.goal.read(c.read, goal);
     if (on_regions && ch.planar_regions.read(c.read, regions) != kNoLabel) mpc.set_regions(&regions);
-    if (follow_reference) {
+    if (!stopping && stop_requested != nullptr && stop_requested->load(std::memory_order_relaxed)) {
+      stopping = true;
+      gait.stand_after_swings(t);
+    }
+    if (stopping) {
+      twist = msg::TwistCommand{};
+      twist.t_sample = state.t_sample;
+      mpc.set_command(twist);
+    } else if (follow_reference) {
       // set_command() would leave reference mode: only while there is no reference.
       twist = msg::TwistCommand{};
       twist.t_sample = state.t_sample;
@@ -1019,6 +1033,7 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     }
     s.mpc = std::make_unique<MpcTask>(*s.ch, *s.model, s.robot, mc, control::load_gait(cfg.gaits_yaml, cfg.gait),
                                       cfg.walk_speed, cfg.walk_on_regions, swing_to);
+    s.mpc->stop_requested = &s.stop_requested;
     s.ex.bind("mpc", s.mpc.get());
     if (cfg.trace) {
       s.trace = std::make_unique<TrackingTrace>(kTraceCapacity);
@@ -1168,6 +1183,12 @@ StackReport Stack::report() const {
   r.monitor_triggers = s.monitor->monitor.triggers();
   r.monitor_action = control::action_name(s.monitor->monitor.action());
   r.operator_stop = s.monitor->monitor.stopping();
+  if (r.operator_stop) {
+    const auto a = s.monitor->monitor.action();
+    r.operator_stop_how = a == msg::SafetyAction::kDamp         ? "held the stance, then damped"
+                          : a == msg::SafetyAction::kHoldStance ? "held the stance; the run ended before it damped"
+                                                                : "the run ended before the feet were down";
+  }
   r.commands_overridden = s.hal_write->overridden;
   for (const auto& t : s.ex.reports()) r.slips += t.stats.slips();
   r.timing_json = s.ex.to_json();
@@ -1191,7 +1212,7 @@ StackReport Stack::report() const {
       << ", last command vx " << s.mpc->twist.vx << " m/s\n";
   }
   o << "monitor: triggers " << mon.triggers() << ", commands overridden " << s.hal_write->overridden
-    << (mon.stopping() ? ", stopped by the operator (held the stance, then damped)" : "") << "\n";
+    << (mon.stopping() ? ", stopped by the operator (" + r.operator_stop_how + ")" : "") << "\n";
   std::array<control::MonitorEvent, control::SafetyMonitor::kLogCapacity> ev{};
   const std::size_t n = mon.events(ev);
   for (std::size_t i = 0; i < n; ++i) {

@@ -45,6 +45,7 @@ struct StackReport {
   std::uint64_t monitor_triggers = 0;
   std::string monitor_action;  // none | hold_stance | damp
   bool operator_stop = false;  // the run ended on request_stop() (Ctrl-C): held, then damped
+  std::string operator_stop_how;  // what the stop got to before the run ended
   std::uint64_t commands_overridden = 0;  // joint commands replaced by the monitor's
   std::uint64_t slips = 0;                // missed releases over all tasks
   std::uint32_t regions = 0;              // planar regions in the last update

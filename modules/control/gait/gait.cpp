@@ -1,5 +1,6 @@
 #include "control/gait/gait.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/config/config.hpp"
@@ -38,6 +39,23 @@ void GaitSchedule::mode_at(double t, double& begin, double& end, ContactFlags& f
   end = base + gait_.period;
   flags.fill(true);
   index = 0;
+}
+
+void GaitSchedule::stand_after_swings(double t) noexcept {
+  const ContactFlags now = contact(t);
+  double touchdown = t;
+  for (std::size_t leg = 0; leg < msg::kLegs; ++leg) {
+    if (!now[leg]) touchdown = std::max(touchdown, t + leg_phase(leg, t).time_left);
+  }
+  seq_.count = 0;
+  seq_.start[seq_.count] = t;
+  seq_.contact[seq_.count++] = now;
+  if (touchdown > t) {
+    seq_.start[seq_.count] = touchdown;
+    seq_.contact[seq_.count++] = ContactFlags{true, true, true, true};
+  } else {
+    seq_.contact[0] = ContactFlags{true, true, true, true};
+  }
 }
 
 ContactFlags GaitSchedule::contact(double t) const noexcept {

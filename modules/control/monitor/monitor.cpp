@@ -49,7 +49,7 @@ const char* action_name(SafetyAction a) {
 SafetyMonitor::SafetyMonitor(const MonitorConfig& cfg) : cfg_(cfg), hold_q_(cfg.nominal_q) {}
 
 void SafetyMonitor::reset() noexcept {
-  if (stop_since_ >= 0) return;  // an operator stop ends the run
+  if (stop_asked_ >= 0) return;  // an operator stop ends the run
   action_ = SafetyAction::kNone;
   cause_ = MonitorCause::kNone;
   joint_bad_.fill(false);
@@ -154,10 +154,18 @@ msg::SafetyStatus SafetyMonitor::step(const MonitorInput& in) noexcept {
     raise(MonitorCause::kOverrunStreak, static_cast<double>(in.control_overrun_streak), -1);
   }
 
-  if (in.stop_requested) {
-    if (stop_since_ < 0) stop_since_ = now;
-    raise(MonitorCause::kOperatorStop, to_seconds(now - stop_since_), -1);
+  if (in.stop_requested && stop_asked_ < 0) stop_asked_ = now;
+  if (stop_asked_ >= 0 && stop_since_ < 0) {
+    // Freezing the joints mid-swing (a trot on two feet) or at walking speed threw the robot over:
+    // the controller lands the step and stops first, unless something else already holds it.
+    const auto& c = in.reference_contact;
+    const bool all_down = c[0] && c[1] && c[2] && c[3];
+    const bool slow = in.state != nullptr && in.state->valid && finite3(in.state->linear_velocity) &&
+                      std::hypot(in.state->linear_velocity[0], in.state->linear_velocity[1], in.state->linear_velocity[2]) <
+                          cfg_.stop_rest_speed;
+    if ((all_down && slow) || action_ != SafetyAction::kNone || now - stop_asked_ >= cfg_.stop_wait) stop_since_ = now;
   }
+  if (stop_since_ >= 0) raise(MonitorCause::kOperatorStop, to_seconds(now - stop_asked_), -1);
 
   static_assert(kCauses > static_cast<std::size_t>(MonitorCause::kOperatorStop));
   for (std::size_t c = 1; c < kCauses; ++c) {

@@ -6,8 +6,10 @@
 // closed by the motor drivers themselves, so it holds even without fresh sensor data); if the
 // hold does not settle the robot within `hold_timeout` it damps (kp = 0). The state latches until
 // reset(). Every trigger is counted per cause and logged with its time and value. An operator stop
-// (MonitorInput::stop_requested) is the orderly end of a run: hold the stance, then damp after
-// `stop_hold` whatever the attitude, and stay damped (reset() does not undo it).
+// (MonitorInput::stop_requested) is the orderly end of a run: let the controller finish the step
+// in progress and come to rest (the reference it tracks has every foot down and the base is
+// slower than `stop_rest_speed`; `stop_wait` at most), hold that stance, damp after `stop_hold` whatever the attitude, and stay damped (reset() does
+// not undo it).
 //
 // Real-time: step() allocates nothing, locks nothing, throws nothing.
 #include <array>
@@ -27,7 +29,9 @@ struct MonitorConfig {
   std::uint32_t frozen_imu_samples = 50;  // identical IMU samples in a row
   std::uint32_t overrun_streak = 10;  // consecutive control-group overruns
   TimeNs hold_timeout = 1000 * kNsPerMs;  // hold must settle (attitude back in range) by then
-  TimeNs stop_hold = 1000 * kNsPerMs;  // an operator stop holds the stance this long, then damps
+  TimeNs stop_wait = 1000 * kNsPerMs;  // an operator stop waits this long at most for the robot at rest
+  double stop_rest_speed = 0.05;      // m/s: "at rest", all feet down and the base slower than this
+  TimeNs stop_hold = 1000 * kNsPerMs;  // then holds the stance this long, then damps
   TimeNs stop_damp = 500 * kNsPerMs;   // and is over (stopped()) once it has damped this long
   double settle_factor = 0.5;         // "settled": roll/pitch below this share of the limits
   msg::Joints hold_kp{};              // stiff stance hold
@@ -44,6 +48,9 @@ struct MonitorInput {
   const msg::BaseState* state = nullptr;          // newest estimate (may be null / invalid)
   std::uint32_t control_overrun_streak = 0;       // from the executive's accounting
   bool stop_requested = false;  // the operator asked to stop: hold the stance, damp after stop_hold
+  // The contacts of the reference the controller tracks (ControlStatus::contact): an operator
+  // stop holds the stance once they are all down, not a trot's two feet mid-swing.
+  std::array<bool, msg::kLegs> reference_contact{true, true, true, true};
 };
 
 struct MonitorEvent {
@@ -75,7 +82,7 @@ class SafetyMonitor {
   void reset() noexcept;
 
   msg::SafetyAction action() const { return action_; }
-  bool stopping() const { return stop_since_ >= 0; }
+  bool stopping() const { return stop_asked_ >= 0; }
   // The operator stop has held and damped for its whole time at `now`: the run may end.
   bool stopped(TimeNs now) const { return stop_since_ >= 0 && now - stop_since_ >= cfg_.stop_hold + cfg_.stop_damp; }
   std::uint64_t count(msg::MonitorCause c) const { return counts_[static_cast<std::size_t>(c)]; }
@@ -92,7 +99,8 @@ class SafetyMonitor {
   msg::SafetyAction action_ = msg::SafetyAction::kNone;
   msg::MonitorCause cause_ = msg::MonitorCause::kNone;
   TimeNs hold_since_ = 0;
-  TimeNs stop_since_ = -1;  // when the operator stop was first seen (-1: none)
+  TimeNs stop_asked_ = -1;  // when the operator stop was first seen (-1: none)
+  TimeNs stop_since_ = -1;  // when its hold began (-1: not yet)
   TimeNs last_fresh_ = -1;
   std::uint32_t imu_same_ = 0;
   msg::ImuSample last_imu_{};

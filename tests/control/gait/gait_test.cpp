@@ -49,6 +49,22 @@ TEST(Gait, TrotAndStaticWalkKeepEnoughFeetDown) {
   }
 }
 
+// An operator stop mid-trot: the swinging pair lands when its swing ends, the pair in stance
+// does not lift, and every foot stays down after.
+TEST(Gait, StandAfterSwingsFinishesTheStepInProgress) {
+  GaitSchedule s(load_gait(gaits_yaml(), "standing_trot"), 0.0);
+  s.stand_after_swings(0.10);
+  EXPECT_FALSE(s.periodic());
+  EXPECT_EQ(s.contact(0.39), (ContactFlags{false, true, true, false}));
+  EXPECT_EQ(s.contact(0.41), (ContactFlags{true, true, true, true}));
+  EXPECT_EQ(s.contact(0.60), (ContactFlags{true, true, true, true})) << "RF+LH would have lifted";
+  EXPECT_EQ(s.contact(9.0), (ContactFlags{true, true, true, true}));
+  GaitSchedule standing(load_gait(gaits_yaml(), "standing_trot"), 0.0);
+  standing.stand_after_swings(0.45);  // all feet already down: stand from now
+  EXPECT_EQ(standing.contact(0.60), (ContactFlags{true, true, true, true}));
+  EXPECT_EQ(standing.contact(1.10), (ContactFlags{true, true, true, true}));
+}
+
 TEST(Gait, ExternalSequenceReplacesThePeriodicGait) {
   GaitSchedule s(load_gait(gaits_yaml(), "stance"));
   ContactSequence seq;

@@ -39,6 +39,8 @@ struct Harness {
   msg::SensorSnapshot snap;
   TimeNs t = 0;
   bool stop = false;  // the operator's stop request
+  std::array<bool, msg::kLegs> contact{true, true, true, true};  // the tracked reference's
+  msg::BaseState state{};  // at rest
   msg::SafetyStatus tick(bool fresh = true, std::uint32_t overruns = 0) {
     t += kNsPerMs;
     MonitorInput in;
@@ -47,6 +49,9 @@ struct Harness {
     in.snapshot = &snap;
     in.control_overrun_streak = overruns;
     in.stop_requested = stop;
+    in.reference_contact = contact;
+    state.valid = true;
+    in.state = &state;
     return mon.step(in);
   }
   void run_healthy(int ms) {
@@ -178,6 +183,43 @@ TEST(SafetyMonitor, OperatorStopHoldsThenDamps) {
   EXPECT_EQ(ev[0].action, SafetyAction::kHoldStance);
   EXPECT_EQ(ev[1].action, SafetyAction::kDamp);
   EXPECT_STREQ(cause_name(MonitorCause::kOperatorStop), "operator_stop");
+}
+
+// Mid-swing (a trot: two feet up) or walking, the stop lets the controller land the step and stop,
+// and holds the stance the robot comes to rest in (before: it froze the joints with two feet in
+// the air or at 0.5 m/s, and the Go2 fell); a robot that does not come to rest is held after
+// stop_wait all the same.
+TEST(SafetyMonitor, OperatorStopWaitsForTheFeetToBeDown) {
+  Harness h;
+  h.run_healthy(100);
+  h.contact = {false, true, true, false};
+  h.stop = true;
+  h.state.linear_velocity = {0.5, 0, 0};
+  h.run_healthy(200);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kNone);
+  EXPECT_TRUE(h.mon.stopping());
+  EXPECT_EQ(h.mon.count(MonitorCause::kOperatorStop), 0u);
+  h.contact = {true, true, true, true};
+  h.run_healthy(200);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kNone) << "all feet down, still walking";
+  h.state.linear_velocity = {0.02, 0.01, 0};
+  const msg::Joints q_down = healthy(h.t + kNsPerMs).q;
+  h.run_healthy(1);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance);
+  msg::JointCommand cmd;
+  ASSERT_TRUE(h.mon.safe_command(cmd));
+  for (std::size_t j = 0; j < msg::kJoints; ++j) EXPECT_DOUBLE_EQ(cmd.q[j], q_down[j]);
+  h.run_healthy(1000);  // stop_hold counts from the hold, not from the request
+  EXPECT_EQ(h.mon.action(), SafetyAction::kDamp);
+
+  Harness never;
+  never.run_healthy(10);
+  never.contact = {true, false, false, true};
+  never.stop = true;
+  never.run_healthy(999);
+  EXPECT_EQ(never.mon.action(), SafetyAction::kNone);
+  never.run_healthy(2);
+  EXPECT_EQ(never.mon.action(), SafetyAction::kHoldStance);
 }
 
 TEST(SafetyMonitor, JointVelocityTorqueAndOverrunStreak) {
