@@ -1,4 +1,5 @@
 #include "control/model/model.hpp"
+#include "common/math/se3.hpp"
 
 #include <urdf_parser/urdf_parser.h>
 
@@ -16,11 +17,7 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-Matrix3d skew(const Vector3d& v) {
-  Matrix3d s;
-  s << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return s;
-}
+using math::skew;
 
 // Spatial vectors are [angular; linear] (Featherstone). A transform from a parent to a child
 // frame is (E, r): E = child_R_parent, r = child origin in parent coordinates.

@@ -1,4 +1,5 @@
 #include "control/mpc/ocp.hpp"
+#include "common/math/se3.hpp"
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -12,11 +13,7 @@ namespace quadpips::control::mpc {
 
 namespace {
 
-inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
+using math::skew;
 
 constexpr std::size_t uz(int i) { return static_cast<std::size_t>(i); }
 

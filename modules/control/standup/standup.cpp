@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/math/se3.hpp"
+#include "common/math/interpolation.hpp"
 
 namespace quadpips::control {
 
@@ -80,8 +81,8 @@ void StandUp::step(const msg::BaseState& state, msg::JointCommand& cmd) noexcept
   }
   if (!balancing_) {
     const double s = std::clamp(to_seconds(state.t_sample - t0_) / cfg_.duration, 0.0, 1.0);
-    const double blend = s * s * (3.0 - 2.0 * s);               // smoothstep
-    const double rate = 6.0 * s * (1.0 - s) / cfg_.duration;    // its time derivative
+    const double blend = math::smoothstep(s);
+    const double rate = math::smoothstep_rate(s) / cfg_.duration;  // its time derivative
     cmd.mode = msg::CommandMode::kActive;
     for (std::size_t j = 0; j < msg::kJoints; ++j) {
       const double span = robot_.nominal_joints[j] - start_[j];

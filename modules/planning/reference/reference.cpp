@@ -1,4 +1,5 @@
 #include "planning/reference/reference.hpp"
+#include "common/math/interpolation.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -13,10 +14,7 @@ using swing_to::kKnots;
 using swing_to::kNx;
 using swing_to::StateVector;
 
-double smoothstep(double s) {
-  s = std::clamp(s, 0.0, 1.0);
-  return s * s * (3.0 - 2.0 * s);
-}
+using math::smoothstep;
 
 }  // namespace
 

@@ -23,6 +23,8 @@
 #include <sstream>
 
 #include "control/mpc/blind_footholds.hpp"
+#include "common/math/se3.hpp"
+#include "common/math/interpolation.hpp"
 
 namespace quadpips::planning::swing_to {
 
@@ -45,11 +47,7 @@ using Mat3 = Eigen::Matrix3d;
 using Vec3 = Eigen::Vector3d;
 using BlockMatrix = Eigen::Matrix<double, kBlock, kBlock>;
 
-Mat3 skew(const Vec3& v) {
-  Mat3 S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
+using math::skew;
 
 // R = Rz(yaw) Ry(pitch) Rx(roll), its first (the MPC's function) and second derivatives.
 struct Rotation {
@@ -169,14 +167,8 @@ InputVector stage_input(const double* zk, const std::array<FaceMap, kLegs>& M) {
   return u;
 }
 
-double smoothstep(double s) {
-  s = std::clamp(s, 0.0, 1.0);
-  return s * s * (3.0 - 2.0 * s);
-}
-double smoothstep_rate(double s) {
-  if (s <= 0.0 || s >= 1.0) return 0.0;
-  return 6.0 * s * (1.0 - s);
-}
+using math::smoothstep;
+using math::smoothstep_rate;
 
 Vec3 normal_at(const TransitionProblem& p, int k, int leg) {
   return (p.swing[uz(leg)] && k >= p.touchdown_knot) ? p.normal_end[uz(leg)] : p.normal[uz(leg)];
