@@ -10,14 +10,12 @@
 
 #include "common/robot/robot_description.hpp"
 #include "planning/foothold_search/foothold_search.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::planning {
 namespace {
 
-std::string source(const std::string& rel) {
-  const char* dir = std::getenv("QUADPIPS_SOURCE_DIR");
-  return std::string(dir ? dir : ".") + "/" + rel;
-}
+std::string source(const std::string& rel) { return ::quadpips::testing::source_path(rel); }
 
 class PlanningConfigFitsTheRobot : public ::testing::TestWithParam<std::string> {};
 

@@ -5,13 +5,11 @@
 
 #include "common/robot/robot_description.hpp"
 #include "sim_stub/world.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::sim::testing {
 
-inline std::string source_dir() {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return s ? s : ".";
-}
+inline std::string source_dir() { return ::quadpips::testing::source_dir(); }
 inline std::string robot_yaml(const std::string& robot) { return source_dir() + "/config/robots/" + robot + ".yaml"; }
 inline std::string world_yaml(const std::string& robot, const std::string& world) {
   return source_dir() + "/config/worlds/" + robot + "/" + world + ".yaml";

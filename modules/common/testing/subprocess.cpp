@@ -4,7 +4,6 @@
 
 #include <array>
 #include <cstdio>
-#include <cstdlib>
 
 namespace quadpips::testing {
 
@@ -17,11 +16,6 @@ CommandResult run_command(const std::string& command) {
   const int status = ::pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
-}
-
-std::string source_path(const std::string& relative) {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return std::string(s != nullptr ? s : ".") + "/" + relative;
 }
 
 }  // namespace quadpips::testing

@@ -1,8 +1,10 @@
 #pragma once
 // Test support for the tests that drive the real `quadpips` binary (cli, eval, traversal): run a
-// shell command, capture stdout and stderr together, and locate files of the source tree.
+// shell command, capture stdout and stderr together (files of the source tree: source_tree.hpp).
 // Linked into every test through the quadpips_testing target.
 #include <string>
+
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::testing {
 
@@ -13,8 +15,5 @@ struct CommandResult {
 
 // Runs `command` under /bin/sh with stderr joined to stdout.
 CommandResult run_command(const std::string& command);
-
-// `relative` inside the source tree ($QUADPIPS_SOURCE_DIR, which ctest sets; "." otherwise).
-std::string source_path(const std::string& relative);
 
 }  // namespace quadpips::testing

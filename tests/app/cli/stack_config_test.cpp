@@ -8,16 +8,14 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::cli {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string src(const std::string& rel) {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return std::string(s ? s : ".") + "/" + rel;
-}
+std::string src(const std::string& rel) { return ::quadpips::testing::source_path(rel); }
 
 std::string benchmark() { return src("config/benchmark.yaml"); }
 

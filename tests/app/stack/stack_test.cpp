@@ -10,14 +10,12 @@
 #include <string>
 
 #include "common/robot/robot_description.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::app {
 namespace {
 
-std::string src(const std::string& rel) {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return std::string(s ? s : ".") + "/" + rel;
-}
+std::string src(const std::string& rel) { return ::quadpips::testing::source_path(rel); }
 
 cli::StackConfig config(const std::string& robot, double duration) {
   cli::StackConfig c;

@@ -10,13 +10,13 @@
 #include <string>
 
 #include "control/model/model.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::control::model {
 namespace {
 
 std::optional<RigidBodyModel> go2(benchmark::State& state) {
-  const char* dir = std::getenv("QUADPIPS_SOURCE_DIR");
-  const std::string path = std::string(dir != nullptr ? dir : ".") + "/config/robots/go2.urdf";
+  const std::string path = ::quadpips::testing::source_path("config/robots/go2.urdf");
   if (!std::filesystem::exists(path)) {
     state.SkipWithError("config/robots/go2.urdf not found: set QUADPIPS_SOURCE_DIR or run from the repository root");
     return std::nullopt;

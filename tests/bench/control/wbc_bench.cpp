@@ -11,14 +11,12 @@
 #include "control/estimator/estimator.hpp"
 #include "control/model/robot_model.hpp"
 #include "control/wbc/wbc.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::control {
 namespace {
 
-std::string robot_yaml() {
-  const char* dir = std::getenv("QUADPIPS_SOURCE_DIR");
-  return std::string(dir != nullptr ? dir : ".") + "/config/robots/go2.yaml";
-}
+std::string robot_yaml() { return ::quadpips::testing::source_path("config/robots/go2.yaml"); }
 
 struct Standing {
   robot::RobotDescription robot;

@@ -5,7 +5,4 @@ quadpips_bench(NAME bench_perception_egocan SOURCES egocan_bench.cpp
   DEPS quadpips_perception_egocan quadpips_test_depth_scene)
 quadpips_add_room(regions)
 quadpips_bench(NAME bench_perception_steppability SOURCES steppability_bench.cpp
-  DEPS quadpips_perception_steppability_gen quadpips_perception_egocan)
-if(TARGET bench_perception_steppability)
-  target_compile_definitions(bench_perception_steppability PRIVATE QUADPIPS_STEPP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
+  DEPS quadpips_perception_steppability_gen quadpips_perception_egocan quadpips_source_tree)

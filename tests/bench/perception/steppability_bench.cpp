@@ -15,14 +15,12 @@
 #include "perception/egocan/egocan.hpp"
 #include "perception/steppability/scene_generator.hpp"
 #include "perception/steppability/steppability.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::perception {
 namespace {
 
-std::string source_dir() {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return s ? s : QUADPIPS_STEPP_SOURCE_DIR;
-}
+std::string source_dir() { return ::quadpips::testing::source_dir(); }
 
 std::unique_ptr<msg::DepthImage> fixture_frame(msg::LabelImage* labels = nullptr) {
   auto d = std::make_unique<msg::DepthImage>();

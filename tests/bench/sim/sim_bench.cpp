@@ -13,14 +13,12 @@
 #include <string>
 
 #include "sim_stub/simulator.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::sim {
 namespace {
 
-std::string data_dir() {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return s ? s : ".";
-}
+std::string data_dir() { return ::quadpips::testing::source_dir(); }
 
 std::unique_ptr<Simulator> make(const std::string& robot, const std::string& world) {
   return Simulator::from_files(data_dir() + "/config/robots/" + robot + ".yaml",

@@ -17,17 +17,14 @@
 
 #include "common/config/config.hpp"
 #include "common/testing/alloc_counter.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::robot {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string robots_dir() {
-  const char* src = std::getenv("QUADPIPS_SOURCE_DIR");
-  EXPECT_NE(src, nullptr) << "QUADPIPS_SOURCE_DIR is not set (run through ctest)";
-  return std::string(src ? src : ".") + "/config/robots";
-}
+std::string robots_dir() { return ::quadpips::testing::source_path("config/robots"); }
 
 std::string yaml_of(const std::string& robot) { return robots_dir() + "/" + robot + ".yaml"; }
 

@@ -7,14 +7,12 @@
 
 #include "common/config/config.hpp"
 #include "common/testing/alloc_counter.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::control {
 namespace {
 
-std::string gaits_yaml() {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return std::string(s ? s : ".") + "/config/gaits.yaml";
-}
+std::string gaits_yaml() { return ::quadpips::testing::source_path("config/gaits.yaml"); }
 
 TEST(Gait, StandingTrotMatchesTheAuthorsSchedule) {
   const Gait g = load_gait(gaits_yaml(), "standing_trot");

@@ -44,6 +44,7 @@
 #pragma GCC diagnostic ignored "-Wshadow"
 #pragma GCC diagnostic ignored "-Wconversion"
 #include <urdf_parser/urdf_parser.h>
+#include "common/testing/source_tree.hpp"
 #pragma GCC diagnostic pop
 
 namespace quadpips::control::model {
@@ -57,10 +58,7 @@ const std::array<std::string, kNumLegs> kFeet = {"LF_FOOT", "RF_FOOT", "LH_FOOT"
 const Eigen::Vector3d kCameraXyz(0.28, -0.01, 0.05);
 const Eigen::Vector3d kCameraRpy(0.3, 0.785, -0.2);
 
-std::string source_dir() {
-  const char* dir = std::getenv("QUADPIPS_SOURCE_DIR");
-  return dir != nullptr ? dir : ".";
-}
+std::string source_dir() { return ::quadpips::testing::source_dir(); }
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path);

@@ -10,13 +10,11 @@
 #include "control/model/model.hpp"
 #include "control/model/robot_model.hpp"
 #include "control/mpc/mpc.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::control::mpc::testing {
 
-inline std::string source_path(const std::string& rel) {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return std::string(s != nullptr ? s : ".") + "/" + rel;
-}
+inline std::string source_path(const std::string& rel) { return ::quadpips::testing::source_path(rel); }
 
 struct RobotSetup {
   robot::RobotDescription robot;

@@ -21,13 +21,11 @@
 #include "control/standup/standup.hpp"
 #include "control/wbc/wbc.hpp"
 #include "sim_stub/simulator.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::control::testing {
 
-inline std::string source_path(const std::string& rel) {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return std::string(s != nullptr ? s : ".") + "/" + rel;
-}
+inline std::string source_path(const std::string& rel) { return ::quadpips::testing::source_path(rel); }
 
 inline Eigen::Vector3d vec3(const msg::Vec3f& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 

@@ -12,14 +12,12 @@
 #include "control/model/robot_model.hpp"
 #include "common/testing/alloc_counter.hpp"
 #include "sim_stub/simulator.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::control {
 namespace {
 
-std::string src(const std::string& rel) {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return std::string(s ? s : ".") + "/" + rel;
-}
+std::string src(const std::string& rel) { return ::quadpips::testing::source_path(rel); }
 
 struct Rig {
   robot::RobotDescription robot;

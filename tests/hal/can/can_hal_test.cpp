@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/testing/alloc_counter.hpp"
+#include "common/testing/source_tree.hpp"
 
 using namespace quadpips;
 using namespace quadpips::hal;
@@ -24,10 +25,7 @@ using can::FdCanBus;
 
 namespace {
 
-std::string source_dir() {
-  const char* d = std::getenv("QUADPIPS_SOURCE_DIR");
-  return d != nullptr ? d : ".";
-}
+std::string source_dir() { return ::quadpips::testing::source_dir(); }
 
 // Two buses, one per pair of legs; ids restart on each bus. Right hips turn the other way, knees
 // have a 1.5 belt ratio (and the bigger AK10-9), hind thighs a zero offset.

@@ -10,16 +10,14 @@
 
 #include "common/testing/alloc_counter.hpp"
 #include "hal/driver/logical_epoch.hpp"
+#include "common/testing/source_tree.hpp"
 
 using namespace quadpips;
 using hal::CommandCheck;
 
 namespace {
 
-std::string source_dir() {
-  const char* d = std::getenv("QUADPIPS_SOURCE_DIR");
-  return d != nullptr ? d : ".";
-}
+std::string source_dir() { return ::quadpips::testing::source_dir(); }
 
 hal::CommandLimits table_limits() {
   const auto n = config::Node::load_string(R"(

@@ -36,6 +36,7 @@
 #include "hal/go2/go2_dds_convert.hpp"
 #include "tests/hal/go2/crc_oracle.hpp"
 #include "unitree_go_lowlevelPubSubTypes.h"
+#include "common/testing/source_tree.hpp"
 
 using namespace quadpips;
 using namespace std::chrono_literals;
@@ -50,10 +51,7 @@ namespace {
 // test runs on one machine meet only by a 1-in-60 chance.
 const unsigned kDomain = 100u + static_cast<unsigned>(getpid() % 60);
 
-std::string source_dir() {
-  const char* d = std::getenv("QUADPIPS_SOURCE_DIR");
-  return d != nullptr ? d : ".";
-}
+std::string source_dir() { return ::quadpips::testing::source_dir(); }
 
 // Fast DDS needs IP_MULTICAST_IF on its UDP sockets; qemu-user (the cross build's test runner)
 // does not emulate it, so there no participant can send and these tests skip, saying why.

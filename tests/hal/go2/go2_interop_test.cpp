@@ -20,6 +20,7 @@
 #include "dds/dds.h"
 #include "hal/go2/go2_hal.hpp"
 #include "tests/hal/go2/crc_oracle.hpp"
+#include "common/testing/source_tree.hpp"
 
 using namespace quadpips;
 using namespace std::chrono_literals;
@@ -45,10 +46,7 @@ namespace {
 // test runs on one machine meet only by a 1-in-60 chance.
 const unsigned kDomain = 160u + static_cast<unsigned>(getpid() % 60);
 
-std::string source_dir() {
-  const char* d = std::getenv("QUADPIPS_SOURCE_DIR");
-  return d != nullptr ? d : ".";
-}
+std::string source_dir() { return ::quadpips::testing::source_dir(); }
 
 template <typename Pred>
 bool wait_for(Pred p, std::chrono::milliseconds limit = 5000ms) {

@@ -11,16 +11,14 @@
 #include "hal/log/replay_hal.hpp"
 #include "hal/sim/sim_hal.hpp"
 #include "log_test_util.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::hal {
 namespace {
 
 constexpr std::int64_t kTicks = 400;  // 0.4 s: 12 depth frames at 30 Hz
 
-std::string source_dir() {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return s ? s : ".";
-}
+std::string source_dir() { return ::quadpips::testing::source_dir(); }
 
 SimConfig sim_config() {
   SimConfig c;

@@ -16,6 +16,7 @@
 #include "common/testing/alloc_counter.hpp"
 #include "perception/egocan/egocan.hpp"
 #include "tests/perception/normals/depth_scene.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::perception {
 namespace {
@@ -23,11 +24,7 @@ namespace {
 using testing::CameraModel;
 using testing::DepthScene;
 
-std::string source_dir() {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  EXPECT_NE(s, nullptr) << "QUADPIPS_SOURCE_DIR is not set (run through ctest)";
-  return s ? s : ".";
-}
+std::string source_dir() { return ::quadpips::testing::source_dir(); }
 
 // Ground, a 12 cm step box, a 10 deg ramp and a low tilted slab, all in view of the Go2 camera
 // standing at the origin.

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::testing::simframes {
 
@@ -13,11 +14,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string source_dir() {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  if (!s) throw std::runtime_error("QUADPIPS_SOURCE_DIR is not set (run the test through ctest)");
-  return s;
-}
+std::string source_dir() { return ::quadpips::testing::source_dir(); }
 
 // The box axis that points most nearly up, and its sign.
 void up_axis(const Eigen::Matrix3d& R, int& axis, double& sign) {

@@ -15,16 +15,14 @@
 #include "common/config/config.hpp"
 #include "common/testing/alloc_counter.hpp"
 #include "tests/perception/regions/scenes.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::perception {
 namespace {
 
 namespace tt = quadpips::testing::terrain;
 
-std::string source_dir() {
-  const char* d = std::getenv("QUADPIPS_SOURCE_DIR");
-  return d != nullptr ? d : ".";
-}
+std::string source_dir() { return ::quadpips::testing::source_dir(); }
 
 // A camera looking straight down from (x, y, z) with a width x 1 image (fx = fy = 1, principal
 // point at pixel 0): pixel 0 looks along world -z, pixel u is offset (u / fx) towards world -y.

@@ -12,13 +12,11 @@
 #include "common/msg/messages.hpp"
 #include "common/robot/robot_description.hpp"
 #include "sim_stub/world.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::perception::stepp::testing {
 
-inline std::string source_dir() {
-  const char* s = std::getenv("QUADPIPS_SOURCE_DIR");
-  return s ? s : ".";
-}
+inline std::string source_dir() { return ::quadpips::testing::source_dir(); }
 inline const robot::RobotDescription& robot_go2() {
   static const robot::RobotDescription r = robot::load_robot(source_dir() + "/config/robots/go2.yaml");
   return r;

@@ -15,6 +15,7 @@
 #include "common/testing/alloc_counter.hpp"
 #include "perception/regions/regions.hpp"
 #include "tests/perception/regions/scenes.hpp"
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::perception {
 namespace {
@@ -26,10 +27,7 @@ namespace ff = msg::floor_flags;
 constexpr int kW = 256;
 const double kF = (60.0 * M_PI / 180.0) * kW / 4.0;
 
-std::string source_dir() {
-  const char* d = std::getenv("QUADPIPS_SOURCE_DIR");
-  return d != nullptr ? d : ".";
-}
+std::string source_dir() { return ::quadpips::testing::source_dir(); }
 
 // An empty image in E = identity (camera at the origin), nothing observed.
 std::unique_ptr<EgocanFloorImage> blank(double cam_z = 0.337) {

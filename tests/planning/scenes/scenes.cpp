@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 #include <stdexcept>
+#include "common/testing/source_tree.hpp"
 
 namespace quadpips::planning::scenes {
 
@@ -21,16 +22,10 @@ double round_to(double v, double step) { return std::round(v / step) * step; }
 
 }  // namespace
 
-std::string planning_config_path() {
-  const char* dir = std::getenv("QUADPIPS_SOURCE_DIR");
-  if (dir == nullptr) throw std::runtime_error("QUADPIPS_SOURCE_DIR is not set (ctest sets it)");
-  return std::string(dir) + "/config/planning.yaml";
-}
+std::string planning_config_path() { return ::quadpips::testing::source_path("config/planning.yaml"); }
 
 std::string planning_config_path_or_source_tree() {
-  const char* dir = std::getenv("QUADPIPS_SOURCE_DIR");
-  const std::string path =
-      dir != nullptr ? std::string(dir) + "/config/planning.yaml" : std::string(QUADPIPS_SCENES_SOURCE_DIR) + "/config/planning.yaml";
+  const std::string path = planning_config_path();
   std::ifstream f(path);
   return f.good() ? path : std::string();
 }
