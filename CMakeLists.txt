@@ -17,6 +17,7 @@ option(QUADPIPS_STATIC "Link statically everything the distribution ships as an 
 option(QUADPIPS_TESTS "Build the unit tests" ON)
 option(QUADPIPS_BENCH "Link the Google Benchmark suites into the quadpips binary" ON)
 set(QUADPIPS_SANITIZE "" CACHE STRING "Sanitizers: '' | address,undefined | thread")
+option(QUADPIPS_FUZZ "Build the libFuzzer targets (clang; preset fuzz)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(QuadpipsHelpers)

@@ -4,6 +4,13 @@ if(QUADPIPS_SANITIZE)
   add_link_options(-fsanitize=${QUADPIPS_SANITIZE})
 endif()
 
+if(QUADPIPS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "QUADPIPS_FUZZ needs clang (libFuzzer): configure with the preset fuzz")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 if(QUADPIPS_STATIC)
   # Prefer archives wherever the distribution ships one (OpenCV, Ipopt, yaml-cpp, libsocketcan);
   # what has only a shared object (Fast DDS, fastcdr, urdfdom, MuJoCo, glibc) stays shared.

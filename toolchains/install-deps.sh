@@ -27,6 +27,7 @@ host_pkgs=(
   cyclonedds-dev cyclonedds-tools libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev
   python3-torch python3-onnx python3-opencv python3-numpy nlohmann-json3-dev parallel
+  clang libclang-rt-14-dev
 )
 # The aarch64 cross build: the cross compiler and qemu on the host, and the target libraries in a
 # sysroot of their own. Debian's arm64 -dev packages are not co-installable with the amd64 ones

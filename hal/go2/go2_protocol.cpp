@@ -25,7 +25,7 @@ bool finite3(const std::array<float, 3>& v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 double norm3(const std::array<float, 3>& v) {
-  const double x = v[0], y = v[1], z = v[2];
+  const double x = static_cast<double>(v[0]), y = static_cast<double>(v[1]), z = static_cast<double>(v[2]);
   return std::sqrt(x * x + y * y + z * z);
 }
 
@@ -133,7 +133,7 @@ DecodeStatus StateDecoder::decode(const LowStateC& in, msg::SensorSnapshot& out)
     const MotorStateC& m = in.motor_state[go2_motor_of_joint(j)];
     if (!std::isfinite(m.q) || !std::isfinite(m.dq) || !std::isfinite(m.tau_est))
       return DecodeStatus::kNonFinite;
-    const double q = m.q;
+    const double q = static_cast<double>(m.q);
     if (q < check_.q_lo[j] - check_.q_margin || q > check_.q_hi[j] + check_.q_margin ||
         std::abs(static_cast<double>(m.dq)) > check_.dq_max ||
         std::abs(static_cast<double>(m.tau_est)) > check_.tau_max) {
@@ -143,17 +143,17 @@ DecodeStatus StateDecoder::decode(const LowStateC& in, msg::SensorSnapshot& out)
   // Accepted: write everything.
   for (std::size_t j = 0; j < msg::kJoints; ++j) {
     const MotorStateC& m = in.motor_state[go2_motor_of_joint(j)];
-    out.q[j] = m.q;
-    out.dq[j] = m.dq;
-    out.tau[j] = m.tau_est;
+    out.q[j] = static_cast<double>(m.q);
+    out.dq[j] = static_cast<double>(m.dq);
+    out.tau[j] = static_cast<double>(m.tau_est);
     if (have_lost_ && m.lost != lost_[j]) flags |= 1u << j;
     lost_[j] = m.lost;
   }
   have_lost_ = true;
-  for (std::size_t i = 0; i < 4; ++i) out.imu.orientation[i] = imu.quaternion[i];
+  for (std::size_t i = 0; i < 4; ++i) out.imu.orientation[i] = static_cast<double>(imu.quaternion[i]);
   for (std::size_t i = 0; i < 3; ++i) {
-    out.imu.gyro[i] = imu.gyroscope[i];
-    out.imu.accel[i] = imu.accelerometer[i];
+    out.imu.gyro[i] = static_cast<double>(imu.gyroscope[i]);
+    out.imu.accel[i] = static_cast<double>(imu.accelerometer[i]);
   }
   for (std::size_t leg = 0; leg < msg::kLegs; ++leg) {
     out.foot_force[leg] = static_cast<double>(in.foot_force[go2_foot_of_leg(leg)]) * check_.foot_force_scale;
