@@ -237,6 +237,7 @@ struct MpcTask final : Task {
   // a zero twist, which the monitor's hold takes over.
   const std::atomic<bool>* stop_requested = nullptr;
   bool stopping = false;
+  double stop_all_down = 0.0;  // s, state clock: the swings in progress have landed
   const model::RigidBodyModel& model;
   std::unique_ptr<model::ModelData> model_data;  // the trace's whole-robot CoM (with `trace` only)
   MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::mpc::MpcConfig& mc,
@@ -356,12 +357,16 @@ struct MpcTask final : Task {
     if (on_regions && ch.planar_regions.read(c.read, regions) != kNoLabel) mpc.set_regions(&regions);
     if (!stopping && stop_requested != nullptr && stop_requested->load(std::memory_order_relaxed)) {
       stopping = true;
-      gait.stand_after_swings(t);
+      stop_all_down = gait.stand_after_swings(t);
     }
     if (stopping) {
-      twist = msg::TwistCommand{};
-      twist.t_sample = state.t_sample;
-      mpc.set_command(twist);
+      // On a reference the swings land where it planned them (on the footholds); then, as in
+      // twist mode at once, the MPC stands on a zero twist.
+      if (!(on_reference && t < stop_all_down)) {
+        twist = msg::TwistCommand{};
+        twist.t_sample = state.t_sample;
+        mpc.set_command(twist);
+      }
     } else if (follow_reference) {
       // set_command() would leave reference mode: only while there is no reference.
       twist = msg::TwistCommand{};
@@ -899,7 +904,7 @@ control::MonitorConfig monitor_config(const robot::RobotDescription& r, bool sim
 
 struct Stack::Impl {
   cli::StackConfig cfg;
-  std::atomic<bool> stop_requested{false};  // request_stop(): the monitor holds, damps, the run ends
+  std::atomic<bool> stop_requested{false};  // request_stop(): the walk stops, the monitor holds, damps, the run ends
   // status(): published by the tick hook, from what its own thread owns (the 1 kHz group: the
   // monitor, the simulation's judge).
   std::atomic<std::int64_t> status_t{0};

@@ -44,7 +44,7 @@ struct StackReport {
   std::string method;       // quadpips | smpc | emmpc | none
   std::uint64_t monitor_triggers = 0;
   std::string monitor_action;  // none | hold_stance | damp
-  bool operator_stop = false;  // the run ended on request_stop() (Ctrl-C): held, then damped
+  bool operator_stop = false;  // the run ended on request_stop() (Ctrl-C)
   std::string operator_stop_how;  // what the stop got to before the run ended
   std::uint64_t commands_overridden = 0;  // joint commands replaced by the monitor's
   std::uint64_t slips = 0;                // missed releases over all tasks
@@ -81,8 +81,9 @@ class Stack {
 
   // Runs for the configured duration (or until the trial is decided, in simulation).
   void run();
-  // Async-signal-safe (an atomic store each), for SIGINT / SIGTERM. request_stop(): the monitor
-  // holds the stance, damps after its stop_hold, and run() returns once that is done; the report
+  // Async-signal-safe (an atomic store each), for SIGINT / SIGTERM. request_stop(): the walk ends
+  // (the swings in progress land, the MPC stands), the monitor holds that stance once the robot is
+  // at rest, damps after its stop_hold, and run() returns once that is done; the report
   // is written as after any run. stop_now(): run() returns at the next tick (a second signal).
   void request_stop() noexcept;
   void stop_now() noexcept;

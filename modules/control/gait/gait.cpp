@@ -41,21 +41,36 @@ void GaitSchedule::mode_at(double t, double& begin, double& end, ContactFlags& f
   index = 0;
 }
 
-void GaitSchedule::stand_after_swings(double t) noexcept {
-  const ContactFlags now = contact(t);
-  double touchdown = t;
+double GaitSchedule::stand_after_swings(double t) noexcept {
+  // Each leg in the air at t keeps its swing (lift-off and touchdown where they were, so the
+  // swing's phase runs on) and lands; no leg lifts again. A swing the schedule never ends (a
+  // sequence cut off mid-swing) lands within one gait period.
+  std::array<double, msg::kLegs> lift{}, land{};
+  std::array<bool, msg::kLegs> up{};
+  std::array<double, 2 * msg::kLegs + 1> events{};
+  std::size_t n = 0;
+  double all_down = t;
   for (std::size_t leg = 0; leg < msg::kLegs; ++leg) {
-    if (!now[leg]) touchdown = std::max(touchdown, t + leg_phase(leg, t).time_left);
+    const LegPhase lp = leg_phase(leg, t);
+    up[leg] = !lp.contact;
+    if (!up[leg]) continue;
+    lift[leg] = t - lp.phase * lp.duration;
+    land[leg] = t + std::min(lp.time_left, gait_.period);
+    events[n++] = lift[leg];
+    events[n++] = land[leg];
+    all_down = std::max(all_down, land[leg]);
   }
+  events[n++] = all_down;
+  std::sort(events.begin(), events.begin() + static_cast<std::ptrdiff_t>(n));
   seq_.count = 0;
-  seq_.start[seq_.count] = t;
-  seq_.contact[seq_.count++] = now;
-  if (touchdown > t) {
-    seq_.start[seq_.count] = touchdown;
-    seq_.contact[seq_.count++] = ContactFlags{true, true, true, true};
-  } else {
-    seq_.contact[0] = ContactFlags{true, true, true, true};
+  for (std::size_t e = 0; e < n; ++e) {
+    if (seq_.count > 0 && events[e] <= seq_.start[seq_.count - 1]) continue;
+    ContactFlags flags{true, true, true, true};
+    for (std::size_t leg = 0; leg < msg::kLegs; ++leg) flags[leg] = !(up[leg] && lift[leg] <= events[e] && events[e] < land[leg]);
+    seq_.start[seq_.count] = events[e];
+    seq_.contact[seq_.count++] = flags;
   }
+  return all_down;
 }
 
 ContactFlags GaitSchedule::contact(double t) const noexcept {

@@ -52,9 +52,9 @@ class GaitSchedule {
   // An external sequence (the planner's); the periodic gait no longer applies.
   void set_sequence(const ContactSequence& seq);
   void set_gait(const Gait& gait, double t0);
-  // Ends the walk at t: the legs in swing finish their swing, then every foot stays down (an
-  // operator stop; no leg in stance lifts again).
-  void stand_after_swings(double t) noexcept;
+  // Ends the walk at t (an operator stop): the legs in swing finish their swing as scheduled,
+  // then every foot stays down; no leg in stance lifts again. Returns when all feet are down.
+  double stand_after_swings(double t) noexcept;
 
   ContactFlags contact(double t) const noexcept;
   LegPhase leg_phase(std::size_t leg, double t) const noexcept;

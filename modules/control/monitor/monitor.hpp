@@ -8,8 +8,8 @@
 // reset(). Every trigger is counted per cause and logged with its time and value. An operator stop
 // (MonitorInput::stop_requested) is the orderly end of a run: let the controller finish the step
 // in progress and come to rest (the reference it tracks has every foot down and the base is
-// slower than `stop_rest_speed`; `stop_wait` at most), hold that stance, damp after `stop_hold` whatever the attitude, and stay damped (reset() does
-// not undo it).
+// slower than `stop_rest_speed`; `stop_wait` at most), hold that stance, damp after `stop_hold`
+// whatever the attitude, and stay damped (reset() does not undo it).
 //
 // Real-time: step() allocates nothing, locks nothing, throws nothing.
 #include <array>
@@ -47,7 +47,7 @@ struct MonitorInput {
   const msg::SensorSnapshot* snapshot = nullptr;  // newest snapshot (may be old)
   const msg::BaseState* state = nullptr;          // newest estimate (may be null / invalid)
   std::uint32_t control_overrun_streak = 0;       // from the executive's accounting
-  bool stop_requested = false;  // the operator asked to stop: hold the stance, damp after stop_hold
+  bool stop_requested = false;  // the operator asked to stop: at rest, hold the stance; damp after stop_hold
   // The contacts of the reference the controller tracks (ControlStatus::contact): an operator
   // stop holds the stance once they are all down, not a trot's two feet mid-swing.
   std::array<bool, msg::kLegs> reference_contact{true, true, true, true};

@@ -51,14 +51,20 @@ TEST(Gait, TrotAndStaticWalkKeepEnoughFeetDown) {
 // does not lift, and every foot stays down after.
 TEST(Gait, StandAfterSwingsFinishesTheStepInProgress) {
   GaitSchedule s(load_gait(gaits_yaml(), "standing_trot"), 0.0);
-  s.stand_after_swings(0.10);
+  EXPECT_NEAR(s.stand_after_swings(0.10), 0.40, 1e-12);
   EXPECT_FALSE(s.periodic());
+  // The swing in progress runs on (before: it restarted at the stop, the foot reference jumping
+  // back to its lift-off point).
+  const LegPhase lf = s.leg_phase(0, 0.10);
+  EXPECT_FALSE(lf.contact);
+  EXPECT_NEAR(lf.phase, 0.25, 1e-9);
+  EXPECT_NEAR(lf.time_left, 0.30, 1e-9);
   EXPECT_EQ(s.contact(0.39), (ContactFlags{false, true, true, false}));
   EXPECT_EQ(s.contact(0.41), (ContactFlags{true, true, true, true}));
   EXPECT_EQ(s.contact(0.60), (ContactFlags{true, true, true, true})) << "RF+LH would have lifted";
   EXPECT_EQ(s.contact(9.0), (ContactFlags{true, true, true, true}));
   GaitSchedule standing(load_gait(gaits_yaml(), "standing_trot"), 0.0);
-  standing.stand_after_swings(0.45);  // all feet already down: stand from now
+  EXPECT_EQ(standing.stand_after_swings(0.45), 0.45);  // all feet already down: stand from now
   EXPECT_EQ(standing.contact(0.60), (ContactFlags{true, true, true, true}));
   EXPECT_EQ(standing.contact(1.10), (ContactFlags{true, true, true, true}));
 }

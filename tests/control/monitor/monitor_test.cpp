@@ -41,6 +41,7 @@ struct Harness {
   bool stop = false;  // the operator's stop request
   std::array<bool, msg::kLegs> contact{true, true, true, true};  // the tracked reference's
   msg::BaseState state{};  // at rest
+  bool with_state = true;  // false: no estimate (the stop cannot tell the robot is at rest)
   msg::SafetyStatus tick(bool fresh = true, std::uint32_t overruns = 0) {
     t += kNsPerMs;
     MonitorInput in;
@@ -51,7 +52,7 @@ struct Harness {
     in.stop_requested = stop;
     in.reference_contact = contact;
     state.valid = true;
-    in.state = &state;
+    in.state = with_state ? &state : nullptr;
     return mon.step(in);
   }
   void run_healthy(int ms) {
@@ -220,6 +221,15 @@ TEST(SafetyMonitor, OperatorStopWaitsForTheFeetToBeDown) {
   EXPECT_EQ(never.mon.action(), SafetyAction::kNone);
   never.run_healthy(2);
   EXPECT_EQ(never.mon.action(), SafetyAction::kHoldStance);
+
+  Harness blind;  // all feet down but no estimate: at rest cannot be told, the hold waits stop_wait
+  blind.with_state = false;
+  blind.run_healthy(10);
+  blind.stop = true;
+  blind.run_healthy(999);
+  EXPECT_EQ(blind.mon.action(), SafetyAction::kNone);
+  blind.run_healthy(2);
+  EXPECT_EQ(blind.mon.action(), SafetyAction::kHoldStance);
 }
 
 TEST(SafetyMonitor, JointVelocityTorqueAndOverrunStreak) {
