@@ -1,14 +1,18 @@
 // libFuzzer target: the YAML readers of the configuration (stack, world, planning, swing TO, MPC,
 // gaits) on arbitrary text. Each either reads it or stops with a ConfigError (the error that
-// names file, line and key); any other exception, a crash or a hang is a finding.
+// names file, line and key); any other exception, a crash or a hang is a finding. The text is
+// written beside links to everything in config/, so the files a stack file names resolve as
+// they do for config/stack.yaml and the readers behind them are reached.
 #include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "cli/stack_config.hpp"
 #include "common/config/config.hpp"
+#include "common/testing/source_tree.hpp"
 #include "control/gait/gait.hpp"
 #include "control/mpc/mpc.hpp"
 #include "planning/foothold_search/foothold_search.hpp"
@@ -18,7 +22,17 @@
 
 namespace {
 const std::string& path() {
-  static const std::string p = "/tmp/quadpips_config_fuzz_" + std::to_string(::getpid()) + ".yaml";
+  static const std::string p = [] {
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() / ("quadpips_config_fuzz_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    for (const auto& e : fs::directory_iterator(quadpips::testing::source_path("config"))) {
+      const fs::path link = dir / e.path().filename();
+      std::error_code ec;
+      if (!fs::exists(fs::symlink_status(link))) fs::create_symlink(e.path(), link, ec);
+    }
+    return (dir / "fuzz.yaml").string();
+  }();
   return p;
 }
 template <typename F>
