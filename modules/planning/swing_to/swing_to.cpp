@@ -920,7 +920,8 @@ SwingToConfig load_swing_to_config(const std::string& planning_yaml, std::string
   const config::Node root = config::Node::load_file(planning_yaml);
   const config::Node r = root.at("robots").at(robot);
   if (const auto t = r.find("swing_to")) {
-    t->expect_only({"horizon", "liftoff", "touchdown", "apex", "repeat_tolerance"});
+    t->expect_only({"horizon", "liftoff", "touchdown", "apex", "support_line", "repeat_tolerance"});
+    c.support_line = t->get_double_or("support_line", c.support_line, 0.0, 1.0);
     c.repeat_tolerance = t->get_double_or("repeat_tolerance", c.repeat_tolerance, 0.0, 0.1);
     c.horizon = t->get_double_or("horizon", c.horizon, 0.1, 5.0);
     c.liftoff = t->get_double_or("liftoff", c.liftoff, 0.0, 5.0);
@@ -1123,10 +1124,32 @@ bool SwingTrajectoryOptimizer::setup(const msg::FootholdPlan& plan, std::size_t 
   const double T = cfg_.horizon;
   const double t_lo = p.liftoff_knot * p.dt, t_td = p.touchdown_knot * p.dt;
   Eigen::Matrix<double, 12, 1> q = qa;
+  // The support-line pull (SwingToConfig::support_line) of the base xy at each knot, and its rate.
+  std::array<Vec3, kKnots + 1> pull;
+  for (int k = 0; k <= kKnots; ++k) {
+    pull[uz(k)].setZero();
+    const double t = k * p.dt;
+    if (cfg_.support_line <= 0.0 || t <= t_lo || t >= t_td) continue;
+    int stance[2] = {-1, -1}, n = 0;
+    for (int l = 0; l < kLegs; ++l) {
+      if (p.contact[uz(k)][uz(l)]) {
+        if (n < 2) stance[n] = l;
+        ++n;
+      }
+    }
+    if (n != 2 || stance[0] + stance[1] != 3) continue;  // LF+RH (0, 3) or RF+LH (1, 2): a diagonal
+    const Vec3 on_path = pa + smoothstep(t / T) * (pb - pa);
+    const Eigen::Vector2d a2 = p.foot_start[uz(stance[0])].head<2>(), b2 = p.foot_start[uz(stance[1])].head<2>();
+    if ((b2 - a2).squaredNorm() < 1e-6) continue;  // no line through one point
+    const Eigen::Vector2d dir = (b2 - a2).normalized();
+    const Eigen::Vector2d rel = on_path.head<2>() - a2;
+    const Eigen::Vector2d off_line = rel - rel.dot(dir) * dir;  // from the line to the path point
+    pull[uz(k)].head<2>() = -cfg_.support_line * std::sin(M_PI * (t - t_lo) / (t_td - t_lo)) * off_line;
+  }
   for (int k = 0; k <= kKnots; ++k) {
     const double t = k * p.dt;
     const double s = smoothstep(t / T);
-    const Vec3 pos = pa + s * (pb - pa);
+    const Vec3 pos = pa + s * (pb - pa) + pull[uz(k)];
     const Vec3 th = tha + s * (thb - tha);
     std::array<Vec3, kLegs> feet;
     for (int l = 0; l < kLegs; ++l) {
@@ -1143,6 +1166,7 @@ bool SwingTrajectoryOptimizer::setup(const msg::FootholdPlan& plan, std::size_t 
     StateVector& xd = p.x_des[uz(k)];
     xd.setZero();
     xd.segment<3>(kIdxVcom) = smoothstep_rate(t / T) / T * (pb - pa);
+    if (k > 0 && k < kKnots) xd.segment<3>(kIdxVcom) += (pull[uz(k + 1)] - pull[uz(k - 1)]) / (2.0 * p.dt);
     xd.segment<3>(kIdxPos) = pos;
     xd.segment<3>(kIdxEuler) = th;
     xd.segment<12>(kIdxJoints) = q;

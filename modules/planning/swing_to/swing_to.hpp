@@ -66,6 +66,10 @@ struct SwingToConfig {
   double liftoff = 0.1;    // s into the transition: swing feet lift off
   double touchdown = 0.4;  // s: swing feet touch down
   double apex = 0.08;      // m above the higher of lift-off and touchdown
+  // x_des on two diagonal feet: the base's xy is moved this share of the way from the smoothstep
+  // path toward the line through the two stance feet, on a sine over the swing (0 at lift-off and
+  // touchdown, full mid-swing). 0: the smoothstep path (the paper's interpolation).
+  double support_line = 0.0;
   double friction = 0.5;   // mu of the cone; the pyramid uses mu / sqrt(2)
   double region_margin = 0.02;       // m inside the region boundary
   double joint_limit_margin = 0.05;  // rad inside the URDF limits

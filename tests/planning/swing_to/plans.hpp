@@ -79,4 +79,14 @@ inline PlanScene static_walk(const control::mpc::SrbdModel& m, bool stones, doub
   return s;
 }
 
+// One trot step on flat ground (one 6 m x 3 m region at z = 0): from the nominal stance, the
+// diagonal LF + RH moves `step` forward while RF + LH stand.
+inline PlanScene trot_step(const control::mpc::SrbdModel& m, double step) {
+  PlanScene s = static_walk(m, false, 0.0, 2);
+  msg::Stance& b = s.plan.stances[1];
+  for (std::size_t i : {0u, 3u}) b.foot[i][0] += step;
+  b.torso.translation[0] += 0.5 * step;
+  return s;
+}
+
 }  // namespace quadpips::planning::swing_to::testing

@@ -375,6 +375,37 @@ TEST(SwingToStart, MovingStartConvergesWithoutTheRetry) {
   EXPECT_EQ((r->x[0] - x0).cwiseAbs().maxCoeff(), 0.0);
 }
 
+// support_line: on two diagonal feet the base's target is pulled onto the line through them,
+// fully mid-swing, not at all at lift-off and touchdown; 0 leaves the smoothstep path (ANYmal C
+// on a 0.35 m trot step: that path passes about 5 cm beside the line mid-swing).
+TEST(SwingToSupportLine, MidSwingTargetLiesOnTheStanceDiagonal) {
+  Robot rb("anymal_c");
+  const testing::PlanScene sc = testing::trot_step(rb.srbd, 0.35);
+  const msg::Stance& a = sc.plan.stances[0];
+  const Eigen::Vector2d rf(a.foot[1][0], a.foot[1][1]), lh(a.foot[2][0], a.foot[2][1]);
+  const Eigen::Vector2d dir = (lh - rf).normalized();
+  auto off_line = [&](const StateVector& x) {
+    const Eigen::Vector2d rel = Eigen::Vector2d(x(control::mpc::kIdxPos), x(control::mpc::kIdxPos + 1)) - rf;
+    return (rel - rel.dot(dir) * dir).norm();
+  };
+  std::array<std::unique_ptr<TransitionProblem>, 2> p;
+  for (int i = 0; i < 2; ++i) {
+    SwingToConfig cfg = load_swing_to_config(control::mpc::testing::source_path("config/planning.yaml"), "anymal_c");
+    cfg.support_line = i == 0 ? 0.0 : 1.0;
+    SwingTrajectoryOptimizer to(rb.srbd, cfg);
+    p[uz(i)] = std::make_unique<TransitionProblem>();
+    SolveStatus st;
+    std::string why;
+    ASSERT_TRUE(to.setup(sc.plan, 0, *sc.regions, *p[uz(i)], st, why)) << why;
+  }
+  const int mid = (p[0]->liftoff_knot + p[0]->touchdown_knot) / 2;
+  EXPECT_GT(off_line(p[0]->x_des[uz(mid)]), 0.03);
+  EXPECT_LT(off_line(p[1]->x_des[uz(mid)]), 1e-3);  // the knot nearest mid-swing: sin ~ 1
+  for (const int k : {0, p[0]->liftoff_knot, p[0]->touchdown_knot, kKnots}) {  // the base pose
+    EXPECT_NEAR((p[1]->x_des[uz(k)] - p[0]->x_des[uz(k)]).segment<6>(control::mpc::kIdxPos).norm(), 0.0, 1e-12) << "knot " << k;
+  }
+}
+
 TEST(SwingToSplines, SwingSplineIsAtRestAtItsEndsAndApex) {
   const Eigen::Vector3d a(0, 0, 0.02), b(0.1, 0.02, 0.05);
   EXPECT_LT((swing_spline(a, b, 0.08, 0.0) - a).norm(), 1e-12);
