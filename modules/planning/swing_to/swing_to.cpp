@@ -920,7 +920,8 @@ SwingToConfig load_swing_to_config(const std::string& planning_yaml, std::string
   const config::Node root = config::Node::load_file(planning_yaml);
   const config::Node r = root.at("robots").at(robot);
   if (const auto t = r.find("swing_to")) {
-    t->expect_only({"horizon", "liftoff", "touchdown", "apex", "support_line", "repeat_tolerance"});
+    t->expect_only({"horizon", "liftoff", "touchdown", "apex", "support_line", "repeat_tolerance", "friction"});
+    c.friction = t->get_double_or("friction", c.friction, 0.05, 2.0);
     c.support_line = t->get_double_or("support_line", c.support_line, 0.0, 1.0);
     c.repeat_tolerance = t->get_double_or("repeat_tolerance", c.repeat_tolerance, 0.0, 0.1);
     c.horizon = t->get_double_or("horizon", c.horizon, 0.1, 5.0);

@@ -9,10 +9,12 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <random>
 #include <vector>
 
+#include "common/config/config.hpp"
 #include "planning/foothold_search/foothold_search.hpp"
 #include "planning/swing_to/swing_to.hpp"
 #include "tests/control/mpc/mpc_fixture.hpp"
@@ -509,6 +511,32 @@ TEST(StanceKinematics, PlannerWithTheTosKinematicsPlansOnlyReachableStances) {
     } else {
       EXPECT_GT(refused, 0) << "the scene must hold stances the superquadric admits and the IK does not";
     }
+  }
+}
+
+}  // namespace
+}  // namespace quadpips::planning::swing_to
+
+namespace quadpips::planning::swing_to {
+namespace {
+
+// planning.yaml's robots.<robot>.swing_to: the friction coefficient the TO plans with, and a bad
+// value named by its key.
+TEST(SwingToConfigFile, FrictionIsReadAndCheckedForRange) {
+  const std::string path = ::testing::TempDir() + "swing_to_config_test.yaml";
+  const auto load = [&](const std::string& value) {
+    std::ofstream(path) << "robots:\n  go2:\n    swing_to:\n      friction: " << value << "\n";
+    return load_swing_to_config(path, "go2");
+  };
+  EXPECT_DOUBLE_EQ(load("0.3").friction, 0.3);
+  EXPECT_DOUBLE_EQ(load_swing_to_config(control::mpc::testing::source_path("config/planning.yaml"), "anymal_c").friction,
+                   SwingToConfig{}.friction)
+      << "the shipped file keeps the default";
+  try {
+    (void)load("5");
+    FAIL() << "friction 5 accepted";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("robots.go2.swing_to.friction"), std::string::npos) << e.what();
   }
 }
 
