@@ -53,5 +53,22 @@ TEST(MpcConfigFile, BadFilesNameTheKey) {
   EXPECT_NE(missing.find("iterations"), std::string::npos) << missing;
 }
 
+TEST(MpcConfigFile, StateWeightsGoToTheirSlotsOfQ) {
+  const std::string file = write("control_weights.yaml",
+                                 "robots:\n  go2:\n    mpc:\n      friction: 0.3\n      iterations: 1\n      state_weights:\n"
+                                 "        com_velocity: [100, 200, 30]\n        base_orientation: [1, 2, 3]\n        joints: 7\n");
+  const MpcConfig c = load_mpc_config(file, "go2");
+  const auto& Q = c.weights.Q;
+  EXPECT_DOUBLE_EQ(Q[kIdxVcom], 100.0);
+  EXPECT_DOUBLE_EQ(Q[kIdxVcom + 1], 200.0);
+  EXPECT_DOUBLE_EQ(Q[kIdxEuler + 2], 3.0);
+  for (int j = 0; j < 12; ++j) EXPECT_DOUBLE_EQ(Q[static_cast<std::size_t>(kIdxJoints + j)], 7.0);
+  EXPECT_DOUBLE_EQ(Q[kIdxPos], OcpWeights{}.Q[kIdxPos]) << "a key not given keeps the default";
+  EXPECT_DOUBLE_EQ(Q[kIdxMom + 1], OcpWeights{}.Q[kIdxMom + 1]);
+  const std::string bad = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.3\n      iterations: 1\n      state_weights:\n"
+                                     "        base_position: [1, 2]\n");
+  EXPECT_NE(bad.find("state_weights.base_position"), std::string::npos) << bad;
+}
+
 }  // namespace
 }  // namespace quadpips::control::mpc
