@@ -6,9 +6,19 @@ robots:
     mpc:
       friction: 0.3           # mu of the MPC's friction cones about the surface normal (legged_control's)
       iterations: 1           # SQP iterations per MPC update (the paper, legged_control: one)
+    monitor:
+      # Ours: a transient fault (a knee past its rate limit on a step up, a burst of stale
+      # snapshots) holds the stance; once nothing is active and the robot is settled and at rest
+      # this long, the walk resumes, at most max_resumes times per run.
+      resume_after: 0.5       # s
+      max_resumes: 5
   anymal_c:
     mpc:
-      # legged_control's, as the Go2's. Tried 0.5 (docs/benchmark.md): the ramps crossed (3/3) but
-      # the beams, stones and stairs lost more (14/30 against 17/30).
+      # legged_control's, as the Go2's. Tried 0.5 (docs/benchmark.md): with the torso placed along
+      # gravity the ramps crossed (3/3) but the beams, stones and stairs lost more (14/30 against
+      # 17/30); with the paper's placement the ramp still fell (0 of 3).
       friction: 0.3
       iterations: 1
+    monitor:
+      resume_after: 0.5       # s (ours, as the Go2's)
+      max_resumes: 5

@@ -233,11 +233,19 @@ struct MpcTask final : Task {
   TimeNs max_lateness = 0;
   control::ContactSequence sequence{};
   TrackingTrace* trace = nullptr;  // `trace:`: what each update saw and tracked
+  msg::SensorSnapshot snapshot{};  // the trace's measured joint torques
   // Stack::request_stop(): the walk ends - the swings in progress land, then the robot stands on
   // a zero twist, which the monitor's hold takes over.
   const std::atomic<bool>* stop_requested = nullptr;
   bool stopping = false;
   double stop_all_down = 0.0;  // s, state clock: the swings in progress have landed
+  // The monitor's action. kStand: as an operator stop, the swings in progress land, then the MPC
+  // stands; kHoldStance, kDamp: the joints are held, the MPC stands where the robot is (its
+  // reference dropped). Back to none: the walk resumes from where the robot stands.
+  msg::SafetyStatus safety{};
+  msg::SafetyAction monitor_action = msg::SafetyAction::kNone;
+  double stand_all_down = 0.0;  // s, state clock: the swings in progress when kStand came have landed
+  std::uint64_t resumed = 0;
   const model::RigidBodyModel& model;
   std::unique_ptr<model::ModelData> model_data;  // the trace's whole-robot CoM (with `trace` only)
   MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::mpc::MpcConfig& mc,
@@ -303,7 +311,7 @@ struct MpcTask final : Task {
     mpc.srbd().feet(x, control::mpc::InputVector::Zero(), feet, nullptr);
     for (std::size_t leg = 0; leg < 4; ++leg) feet_out[leg] = {feet[leg].x(), feet[leg].y(), feet[leg].z()};
   }
-  void record(double t, const msg::MpcSolution& sol) noexcept {
+  void record(const TaskContext& c, double t, const msg::MpcSolution& sol) noexcept {
     TrackingSample smp;
     smp.t = t;
     smp.base = state.world_T_base.translation;
@@ -331,6 +339,9 @@ struct MpcTask final : Task {
     model.update_kinematics(q, v, *model_data);
     smp.com_full = {model_data->com.x(), model_data->com.y(), model_data->com.z()};
     smp.contact = sol.contact[0];
+    if (ch.snapshot.read(c.read, snapshot) != kNoLabel) {
+      for (std::size_t j = 0; j < msg::kJoints; ++j) smp.tau[j] = snapshot.tau[j];
+    }
     smp.violation = mpc.report().violation;
     smp.step = mpc.report().step;
     trace->record(smp);
@@ -359,7 +370,37 @@ struct MpcTask final : Task {
       stopping = true;
       stop_all_down = gait.stand_after_swings(t);
     }
-    if (stopping) {
+    const msg::SafetyAction action = ch.safety.read(c.read, safety) != kNoLabel ? safety.action : msg::SafetyAction::kNone;
+    const bool held = action == msg::SafetyAction::kHoldStance || action == msg::SafetyAction::kDamp;
+    if (action != monitor_action) {
+      if (action == msg::SafetyAction::kStand) {
+        stand_all_down = gait.stand_after_swings(t);
+      } else if (held) {
+        on_reference = false;
+        stand_from(t);
+      } else if (action == msg::SafetyAction::kNone) {
+        ++resumed;
+        on_reference = false;
+        if (follow_reference) {
+          stand_from(t);
+        } else {
+          gait.set_gait(gait_spec, t);
+        }
+        walk_start = t;  // the twist ramps in again
+      }
+      monitor_action = action;
+    }
+    if (held || (action == msg::SafetyAction::kStand && !(on_reference && t < stand_all_down))) {
+      if (on_reference) {
+        on_reference = false;
+        stand_from(t);
+      }
+      twist = msg::TwistCommand{};
+      twist.t_sample = state.t_sample;
+      mpc.set_command(twist);
+    } else if (action == msg::SafetyAction::kStand) {
+      // on the reference until the swings in progress have landed on their footholds
+    } else if (stopping) {
       // On a reference the swings land where it planned them (on the footholds); then, as in
       // twist mode at once, the MPC stands on a zero twist.
       if (!(on_reference && t < stop_all_down)) {
@@ -377,7 +418,7 @@ struct MpcTask final : Task {
       mpc.set_command(twist);
     }
     const msg::MpcSolution& sol = mpc.step(state, gait);
-    if (trace != nullptr) record(t, sol);
+    if (trace != nullptr) record(c, t, sol);
     ++updates;
     cost = mpc.report().cost;
     violation = mpc.report().violation;
@@ -398,8 +439,8 @@ struct HalWriteTask final : Task {
   HalWriteTask(hal::Hal& h, Channels& c) : hal(h), ch(c) {}
   void step(const TaskContext& c) override {
     const bool have_safety = ch.safety.read(c.read_same_group, safety) != kNoLabel;
-    if (have_safety && safety.action != msg::SafetyAction::kNone &&
-        ch.safe_command.read(c.read_same_group, cmd) != kNoLabel) {
+    const bool monitor_commands = safety.action == msg::SafetyAction::kHoldStance || safety.action == msg::SafetyAction::kDamp;
+    if (have_safety && monitor_commands && ch.safe_command.read(c.read_same_group, cmd) != kNoLabel) {
       ++overridden;
       if (safety.action == msg::SafetyAction::kHoldStance) {
         for (std::size_t j = 0; j < msg::kJoints; ++j) cmd.tau_ff[j] = cmd.kp[j] > 0.0 ? last_good_tau[j] : 0.0;
@@ -707,7 +748,9 @@ struct SwingToTask final : Task {
   std::uint64_t receded = 0;       // plans continued onto without a stop
   msg::BaseState state{};
   msg::ControlStatus status{};
+  msg::SafetyStatus safety{};
   bool active = false;
+  std::uint64_t aborted = 0;  // references cut short by a monitor stand or hold
   TimeNs ref_end = -1;  // state clock: the last reference's end (a plan must be newer)
   std::uint64_t solves = 0, solved_transitions = 0, failed = 0, references = 0, tipping = 0, iterations = 0;
   double solve_ms_total = 0.0, solve_ms_max = 0.0;
@@ -817,6 +860,22 @@ struct SwingToTask final : Task {
         !status.balancing) {
       return;
     }
+    if (ch.safety.read(c.read, safety) != kNoLabel && safety.action != msg::SafetyAction::kNone) {
+      // The monitor stands or holds the robot: the reference goes no further (a hold voids it; a
+      // stand lets the MPC land the swings in progress on it), and what is planned next starts
+      // from where the robot stands once the walk resumes (a plan must be newer than that).
+      if (active) {
+        ++aborted;
+        active = false;
+        if (safety.action != msg::SafetyAction::kStand) {
+          ref->valid = false;
+          ref->t_sample = state.t_sample;
+          ch.reference.write(*ref, c.publish);
+        }
+      }
+      ref_end = state.t_sample;
+      return;
+    }
     if (active) {
       const msg::ReplanRequest q = monitor.check(*ref, state);
       if (q.cause == msg::ReplanCause::kTipping) {
@@ -883,10 +942,10 @@ struct SwingToTask final : Task {
   }
 };
 
-control::MonitorConfig monitor_config(const robot::RobotDescription& r, bool sim_without_noise) {
+control::MonitorConfig monitor_config(const robot::RobotDescription& r, const control::MonitorTunables& t) {
   control::MonitorConfig m;
   for (std::size_t j = 0; j < msg::kJoints; ++j) {
-    m.max_joint_torque[j] = 1.05 * r.limits[j].tau_max;
+    m.max_joint_torque[j] = t.joint_torque_factor * r.limits[j].tau_max;
     m.hold_kp[j] = r.kp[j % msg::kJointsPerLeg];
     m.hold_kd[j] = r.kd[j % msg::kJointsPerLeg];
     m.damp_kd[j] = r.kd[j % msg::kJointsPerLeg];
@@ -894,9 +953,10 @@ control::MonitorConfig monitor_config(const robot::RobotDescription& r, bool sim
   }
   double max_dq = 0;
   for (const auto& l : r.limits) max_dq = std::max(max_dq, l.dq_max);
-  m.max_joint_velocity = 1.2 * max_dq;
-  m.limit_samples = 10;  // 10 ms beyond a limit: a fault; shorter: a swing's overshoot
-  if (sim_without_noise) m.frozen_imu_samples = 0;  // exact sensors repeat themselves
+  m.max_joint_velocity = t.joint_velocity_factor * max_dq;
+  m.limit_samples = t.limit_samples;
+  m.resume_after = from_seconds(t.resume_after);
+  m.max_resumes = t.max_resumes;
   return m;
 }
 
@@ -1016,7 +1076,9 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
   ec.ground_height = 0.0;  // the terrain under the start: the leg odometry gives contact points
   s.hal_read = std::make_unique<HalReadTask>(io, *s.ch);
   s.estimator = std::make_unique<EstimatorTask>(*s.ch, s.robot, *s.model, cfg.estimator == "ground_truth", ec);
-  s.monitor = std::make_unique<MonitorTask>(*s.ch, monitor_config(s.robot, false));
+  const control::MonitorTunables mt =
+      cfg.control_yaml.empty() ? control::MonitorTunables{} : control::load_monitor_tunables(cfg.control_yaml, s.robot.name);
+  s.monitor = std::make_unique<MonitorTask>(*s.ch, monitor_config(s.robot, mt));
   s.monitor->stop_requested = &s.stop_requested;
   control::WbcConfig wc;
   for (std::size_t j = 0; j < msg::kJoints; ++j) {
@@ -1186,6 +1248,7 @@ StackReport Stack::report() const {
   }
 #endif
   r.monitor_triggers = s.monitor->monitor.triggers();
+  r.monitor_resumes = s.monitor->monitor.resumes();
   r.monitor_action = control::action_name(s.monitor->monitor.action());
   r.operator_stop = s.monitor->monitor.stopping();
   if (r.operator_stop) {
@@ -1216,15 +1279,19 @@ StackReport Stack::report() const {
     o << "mpc: updates " << s.mpc->updates << ", last cost " << s.mpc->cost << ", last violation " << s.mpc->violation
       << ", last command vx " << s.mpc->twist.vx << " m/s\n";
   }
-  o << "monitor: triggers " << mon.triggers() << ", commands overridden " << s.hal_write->overridden
+  o << "monitor: triggers " << mon.triggers() << ", resumes " << mon.resumes() << ", commands overridden " << s.hal_write->overridden
     << (mon.stopping() ? ", stopped by the operator (" + r.operator_stop_how + ")" : "") << "\n";
   std::array<control::MonitorEvent, control::SafetyMonitor::kLogCapacity> ev{};
   const std::size_t n = mon.events(ev);
   for (std::size_t i = 0; i < n; ++i) {
     r.monitor_events.push_back({to_seconds(ev[i].t), control::cause_name(ev[i].cause), control::action_name(ev[i].action),
                                 ev[i].value, ev[i].joint});
-    o << "  t=" << to_seconds(ev[i].t) << " s " << control::cause_name(ev[i].cause) << " -> "
-      << control::action_name(ev[i].action) << " (value " << ev[i].value;
+    o << "  t=" << to_seconds(ev[i].t) << " s " << control::cause_name(ev[i].cause) << " -> ";
+    if (ev[i].action == msg::SafetyAction::kNone) {  // a hold that resumed; the value: its length
+      o << "resumed (held " << ev[i].value << " s)\n";
+      continue;
+    }
+    o << control::action_name(ev[i].action) << " (value " << ev[i].value;
     if (ev[i].joint >= 0) o << ", joint " << ev[i].joint;
     o << ")\n";
   }
@@ -1262,7 +1329,7 @@ StackReport Stack::report() const {
     const std::uint64_t solved = std::max<std::uint64_t>(1, w.solved_transitions);
     o << "swing_to: " << w.references << " references (" << w.continuations << " continuations, " << w.receded << " onto a receding plan) from " << w.solves << " plans, " << w.solved_transitions
       << " transitions converged, " << w.failed << " failed (" << r.swing_to_repeats << " as repeats, not solved again), " << w.tipping
-      << " dropped for tipping; Ipopt "
+      << " dropped for tipping, " << w.aborted << " for a monitor stand or hold; Ipopt "
       << static_cast<double>(w.iterations) / static_cast<double>(solved) << " iterations and "
       << w.solve_ms_total / static_cast<double>(solved) << " ms per transition (max " << w.solve_ms_max << " ms)\n";
     if (!w.last_failure.empty()) o << "  last failure: " << w.last_failure << "\n";
@@ -1314,7 +1381,8 @@ StackReport Stack::report() const {
   j["seed"] = s.cfg.seed;
   j["config_hash"] = cli::config_hash(s.cfg);
   j["outcome"] = r.outcome;
-  j["monitor"] = {{"triggers", r.monitor_triggers}, {"action", r.monitor_action}, {"commands_overridden", r.commands_overridden},
+  j["monitor"] = {{"triggers", r.monitor_triggers}, {"resumes", r.monitor_resumes}, {"action", r.monitor_action},
+                  {"commands_overridden", r.commands_overridden},
                   {"operator_stop", r.operator_stop}};
   nlohmann::ordered_json events = nlohmann::ordered_json::array();
   for (const auto& e : r.monitor_events) {

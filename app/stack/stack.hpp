@@ -43,6 +43,7 @@ struct StackReport {
   std::vector<MonitorEvent> monitor_events;
   std::string method;       // quadpips | smpc | emmpc | none
   std::uint64_t monitor_triggers = 0;
+  std::uint64_t monitor_resumes = 0;  // holds that resumed the walk (MonitorConfig::resume_after)
   std::string monitor_action;  // none | hold_stance | damp
   bool operator_stop = false;  // the run ended on request_stop() (Ctrl-C)
   std::string operator_stop_how;  // what the stop got to before the run ended

@@ -22,6 +22,7 @@ void TrackingTrace::write_csv(const std::string& path) const {
   for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",foot_%s_x,foot_%s_y,foot_%s_z", leg, leg, leg);
   std::fprintf(f, ",com_full_x,com_full_y,com_full_z,ref_com_x,ref_com_y,ref_com_z,ref_vcom_x,ref_vcom_y,ref_vcom_z,step");
   for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",ref_foot_%s_x,ref_foot_%s_y,ref_foot_%s_z", leg, leg, leg);
+  for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",tau_%s_haa,tau_%s_hfe,tau_%s_kfe", leg, leg, leg);
   std::fprintf(f, "\n");
   for (std::size_t i = 0; i < size_; ++i) {
     const TrackingSample& s = samples_[i];
@@ -37,6 +38,7 @@ void TrackingTrace::write_csv(const std::string& path) const {
                  s.reference_com[1], s.reference_com[2]);
     std::fprintf(f, ",%.4f,%.4f,%.4f,%.4g", s.reference_vcom[0], s.reference_vcom[1], s.reference_vcom[2], s.step);
     for (const auto& p : s.reference_feet) std::fprintf(f, ",%.4f,%.4f,%.4f", p[0], p[1], p[2]);
+    for (const double t : s.tau) std::fprintf(f, ",%.2f", t);
     std::fprintf(f, "\n");
   }
   const bool failed = std::ferror(f) != 0;

@@ -38,6 +38,9 @@ struct TrackingSample {
   std::array<double, 3> reference_com{};
   std::array<double, 3> reference_vcom{};  // m/s, the reference's CoM velocity at t
   std::array<std::array<double, 3>, 4> reference_feet{};
+  // The joint torques the newest snapshot measured (N m, legs LF RF LH RH, hip abduction, hip
+  // flexion, knee): a stance leg at its effort limit cannot give the force the MPC planned.
+  std::array<double, 12> tau{};
 };
 
 inline constexpr double kLookahead = 0.1;  // s

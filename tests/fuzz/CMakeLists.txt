@@ -7,7 +7,7 @@ set(fuzz_deps_go2_state quadpips_hal_go2)
 set(fuzz_deps_can_reply quadpips_hal_can)
 set(fuzz_deps_log_reader quadpips_hal_log)
 set(fuzz_deps_config_yaml quadpips_source_tree quadpips_stack_config quadpips_sim_stub quadpips_planning_foothold_search
-    quadpips_planning_torso_search quadpips_planning_swing_to quadpips_control_mpc quadpips_control_gait)
+    quadpips_planning_torso_search quadpips_planning_swing_to quadpips_control_mpc quadpips_control_monitor quadpips_control_gait)
 # More seeds where the tree has them: the shipped worlds.
 set(fuzz_seeds_config_yaml ${PROJECT_SOURCE_DIR}/config/worlds/go2 ${PROJECT_SOURCE_DIR}/config/worlds/anymal_c)
 add_custom_target(fuzz_targets)

@@ -14,6 +14,7 @@
 #include "common/config/config.hpp"
 #include "common/testing/source_tree.hpp"
 #include "control/gait/gait.hpp"
+#include "control/monitor/monitor.hpp"
 #include "control/mpc/mpc.hpp"
 #include "planning/foothold_search/foothold_search.hpp"
 #include "planning/swing_to/swing_to.hpp"
@@ -57,6 +58,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   refused_or_read([&] { (void)planning::TorsoSearchParams::load(path(), "anymal_c"); });
   refused_or_read([&] { (void)planning::swing_to::load_swing_to_config(path(), "go2"); });
   refused_or_read([&] { (void)control::mpc::load_mpc_config(path(), "anymal_c"); });
+  refused_or_read([&] { (void)control::load_monitor_tunables(path(), "go2"); });
   refused_or_read([&] { (void)control::load_gait(path(), "trot"); });
   return 0;
 }

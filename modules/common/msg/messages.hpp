@@ -323,7 +323,9 @@ enum class MonitorCause : std::uint8_t {
   kBadMessage,
   kOperatorStop,    // the operator asked the stack to stop (SIGINT / SIGTERM): hold, then damp
 };
-enum class SafetyAction : std::uint8_t { kNone = 0, kHoldStance, kDamp };
+// kStand: the controller, healthy, lands the swings in progress and stands (its command stands);
+// kHoldStance: stiff joint PD at the last good joints; kDamp: kp = 0.
+enum class SafetyAction : std::uint8_t { kNone = 0, kHoldStance, kDamp, kStand };
 struct SafetyStatus {
   TimeNs t_sample = 0;
   SafetyAction action = SafetyAction::kNone;

@@ -1,1 +1,1 @@
-quadpips_module(NAME control_monitor SOURCES monitor.cpp DEPS quadpips_common)
+quadpips_module(NAME control_monitor SOURCES monitor.cpp monitor_config.cpp DEPS quadpips_common)

@@ -42,6 +42,7 @@ const char* action_name(SafetyAction a) {
     case SafetyAction::kNone: return "none";
     case SafetyAction::kHoldStance: return "hold_stance";
     case SafetyAction::kDamp: return "damp";
+    case SafetyAction::kStand: return "stand";
   }
   return "?";
 }
@@ -52,6 +53,7 @@ void SafetyMonitor::reset() noexcept {
   if (stop_asked_ >= 0) return;  // an operator stop ends the run
   action_ = SafetyAction::kNone;
   cause_ = MonitorCause::kNone;
+  clear_since_ = -1;
   joint_bad_.fill(false);
   imu_same_ = 0;
 }
@@ -70,10 +72,14 @@ void SafetyMonitor::log(const MonitorEvent& e) noexcept {
 void SafetyMonitor::trigger(TimeNs t, MonitorCause cause, double value, int joint) noexcept {
   ++counts_[static_cast<std::size_t>(cause)];
   ++triggers_;
-  if (action_ == SafetyAction::kNone) {
-    action_ = SafetyAction::kHoldStance;
+  // The controller can still stand the robot on a rate or torque fault; on anything else (or
+  // while it stands) the joints are held.
+  const bool controller_can_stand = cause == MonitorCause::kJointVelocity || cause == MonitorCause::kJointTorque;
+  if (action_ == SafetyAction::kNone || (action_ == SafetyAction::kStand && !controller_can_stand)) {
+    action_ = action_ == SafetyAction::kNone && controller_can_stand ? SafetyAction::kStand : SafetyAction::kHoldStance;
     cause_ = cause;
     hold_since_ = t;
+    clear_since_ = -1;
   }
   log(MonitorEvent{t, cause, action_, value, static_cast<std::int16_t>(joint)});
 }
@@ -134,7 +140,7 @@ msg::SafetyStatus SafetyMonitor::step(const MonitorInput& in) noexcept {
       roll_pitch(imu.orientation, roll, pitch);
       attitude_known = cfg_.frozen_imu_samples == 0 || imu_same_ < cfg_.frozen_imu_samples;
     }
-    if (action_ == SafetyAction::kNone) remember_good_joints(s);
+    if (action_ == SafetyAction::kNone || action_ == SafetyAction::kStand) remember_good_joints(s);
   }
   if (now - last_fresh_ > cfg_.stale_after) raise(MonitorCause::kStaleSnapshot, to_seconds(now - last_fresh_), -1);
 
@@ -155,30 +161,71 @@ msg::SafetyStatus SafetyMonitor::step(const MonitorInput& in) noexcept {
   }
 
   if (in.stop_requested && stop_asked_ < 0) stop_asked_ = now;
+  // At rest: every foot of the tracked reference down and the base slower than rest_speed.
+  const auto& rc = in.reference_contact;
+  const bool at_rest = rc[0] && rc[1] && rc[2] && rc[3] && in.state != nullptr && in.state->valid &&
+                       finite3(in.state->linear_velocity) &&
+                       std::hypot(in.state->linear_velocity[0], in.state->linear_velocity[1], in.state->linear_velocity[2]) <
+                           cfg_.rest_speed;
   if (stop_asked_ >= 0 && stop_since_ < 0) {
     // Freezing the joints mid-swing (a trot on two feet) or at walking speed threw the robot over:
     // the controller lands the step and stops first, unless something else already holds it.
-    const auto& c = in.reference_contact;
-    const bool all_down = c[0] && c[1] && c[2] && c[3];
-    const bool slow = in.state != nullptr && in.state->valid && finite3(in.state->linear_velocity) &&
-                      std::hypot(in.state->linear_velocity[0], in.state->linear_velocity[1], in.state->linear_velocity[2]) <
-                          cfg_.stop_rest_speed;
-    if ((all_down && slow) || action_ != SafetyAction::kNone || now - stop_asked_ >= cfg_.stop_wait) stop_since_ = now;
+    const bool held = action_ == SafetyAction::kHoldStance || action_ == SafetyAction::kDamp;
+    if (at_rest || held || now - stop_asked_ >= cfg_.stop_wait) stop_since_ = now;
   }
   if (stop_since_ >= 0) raise(MonitorCause::kOperatorStop, to_seconds(now - stop_asked_), -1);
 
+  const SafetyAction before = action_;
   static_assert(kCauses > static_cast<std::size_t>(MonitorCause::kOperatorStop));
   for (std::size_t c = 1; c < kCauses; ++c) {
     if (active[c] && !was_active_[c]) trigger(now, static_cast<MonitorCause>(c), value[c], joint[c]);
     was_active_[c] = active[c];
   }
 
+  const bool settled = attitude_known && now - last_fresh_ <= cfg_.stale_after &&
+                       std::fabs(roll) < cfg_.settle_factor * cfg_.max_roll &&
+                       std::fabs(pitch) < cfg_.settle_factor * cfg_.max_pitch;
+  // A stand whose rate or torque fault has not gone: hold.
+  if (action_ == SafetyAction::kStand && now - hold_since_ >= cfg_.stand_timeout &&
+      (active[static_cast<std::size_t>(MonitorCause::kJointVelocity)] || active[static_cast<std::size_t>(MonitorCause::kJointTorque)])) {
+    action_ = SafetyAction::kHoldStance;
+    hold_since_ = now;
+    clear_since_ = -1;
+    log(MonitorEvent{now, cause_, action_, to_seconds(cfg_.stand_timeout), -1});
+  }
+  // A hold that begins mid-step: the legs the tracked reference swings go to their nominal
+  // joints (the foot under its hip, at standing height), so that the robot holds on four feet
+  // rather than on a diagonal with two feet frozen in the air.
+  if (action_ == SafetyAction::kHoldStance && before != SafetyAction::kHoldStance) {
+    for (std::size_t leg = 0; leg < msg::kLegs; ++leg) {
+      if (in.reference_contact[leg]) continue;
+      for (std::size_t k = 0; k < msg::kJointsPerLeg; ++k) {
+        hold_q_[leg * msg::kJointsPerLeg + k] = cfg_.nominal_q[leg * msg::kJointsPerLeg + k];
+      }
+    }
+  }
+  // Resume: a stand or hold whose cause has gone (nothing active), with the robot settled and at
+  // rest, for resume_after; an operator stop never resumes.
+  if ((action_ == SafetyAction::kHoldStance || action_ == SafetyAction::kStand) && stop_asked_ < 0 && cfg_.resume_after > 0 &&
+      resumes_ < cfg_.max_resumes) {
+    bool clear = settled && at_rest;
+    for (std::size_t c = 1; c < kCauses; ++c) clear = clear && !active[c];
+    if (!clear) {
+      clear_since_ = -1;
+    } else if (clear_since_ < 0) {
+      clear_since_ = now;
+    } else if (now - clear_since_ >= cfg_.resume_after) {
+      ++resumes_;
+      log(MonitorEvent{now, cause_, SafetyAction::kNone, to_seconds(now - hold_since_), -1});
+      action_ = SafetyAction::kNone;
+      cause_ = MonitorCause::kNone;
+      clear_since_ = -1;
+      joint_bad_.fill(false);
+    }
+  }
   // Escalation: a hold that has not settled the robot in time (attitude still beyond
   // settle_factor of the limits, or no fresh data to tell) falls back to damping.
   if (action_ == SafetyAction::kHoldStance && now - hold_since_ > cfg_.hold_timeout) {
-    const bool settled = attitude_known && now - last_fresh_ <= cfg_.stale_after &&
-                         std::fabs(roll) < cfg_.settle_factor * cfg_.max_roll &&
-                         std::fabs(pitch) < cfg_.settle_factor * cfg_.max_pitch;
     if (!settled) {
       action_ = SafetyAction::kDamp;
       log(MonitorEvent{now, cause_, action_, roll, -1});
@@ -198,7 +245,7 @@ msg::SafetyStatus SafetyMonitor::step(const MonitorInput& in) noexcept {
 }
 
 bool SafetyMonitor::safe_command(msg::JointCommand& out) const noexcept {
-  if (action_ == SafetyAction::kNone) return false;
+  if (action_ == SafetyAction::kNone || action_ == SafetyAction::kStand) return false;
   out.mode = action_ == SafetyAction::kHoldStance ? msg::CommandMode::kActive : msg::CommandMode::kDamp;
   for (std::size_t j = 0; j < msg::kJoints; ++j) {
     out.q[j] = hold_q_[j];

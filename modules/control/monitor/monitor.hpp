@@ -1,19 +1,27 @@
 #pragma once
 // Safety monitor (paper Sec. VII-A, "reference trajectory publication monitoring"): watches the
 // sensors, the state estimate and the executive for abnormal roll/pitch, joint velocity or torque,
-// a NaN anywhere, a stale snapshot, a frozen IMU or a streak of control overruns. On a trigger it
-// aborts the reference and holds the stance (stiff joint PD at the joints' last good positions,
-// closed by the motor drivers themselves, so it holds even without fresh sensor data); if the
-// hold does not settle the robot within `hold_timeout` it damps (kp = 0). The state latches until
-// reset(). Every trigger is counted per cause and logged with its time and value. An operator stop
+// a NaN anywhere, a stale snapshot, a frozen IMU or a streak of control overruns. A joint past its
+// rate or torque limit, with the sensors and the estimate healthy, asks the controller to stand
+// (kStand: the swings in progress land, then all feet down; freezing the joints mid-trot threw
+// ANYmal C over); if it lasts `stand_timeout`, or any other cause triggers, it aborts the reference
+// and holds the stance (stiff joint PD at the joints' last good positions, closed by the motor
+// drivers themselves, so it holds even without fresh sensor data); if the hold does not settle
+// the robot within `hold_timeout` it damps (kp = 0). A transient fault resumes: once no cause has
+// been active and the robot has been settled and at rest (every foot of the tracked reference
+// down, the base slower than `rest_speed`) for `resume_after`, the action returns to none and the
+// controller walks on (at most `max_resumes` times; after that, and with resume_after = 0, the
+// action latches until reset()). Every trigger is counted per cause and logged with its time and value. An operator stop
 // (MonitorInput::stop_requested) is the orderly end of a run: let the controller finish the step
 // in progress and come to rest (the reference it tracks has every foot down and the base is
-// slower than `stop_rest_speed`; `stop_wait` at most), hold that stance, damp after `stop_hold`
+// slower than `rest_speed`; `stop_wait` at most), hold that stance, damp after `stop_hold`
 // whatever the attitude, and stay damped (reset() does not undo it).
 //
 // Real-time: step() allocates nothing, locks nothing, throws nothing.
 #include <array>
 #include <cstdint>
+#include <string>
+#include <string_view>
 
 #include "common/msg/messages.hpp"
 
@@ -30,15 +38,30 @@ struct MonitorConfig {
   std::uint32_t overrun_streak = 10;  // consecutive control-group overruns
   TimeNs hold_timeout = 1000 * kNsPerMs;  // hold must settle (attitude back in range) by then
   TimeNs stop_wait = 1000 * kNsPerMs;  // an operator stop waits this long at most for the robot at rest
-  double stop_rest_speed = 0.05;      // m/s: "at rest", all feet down and the base slower than this
+  double rest_speed = 0.05;           // m/s: "at rest" (a stop, a resume): the base slower than this
   TimeNs stop_hold = 1000 * kNsPerMs;  // then holds the stance this long, then damps
   TimeNs stop_damp = 500 * kNsPerMs;   // and is over (stopped()) once it has damped this long
   double settle_factor = 0.5;         // "settled": roll/pitch below this share of the limits
+  TimeNs stand_timeout = 200 * kNsPerMs;  // a rate or torque fault still active after this holds
+  TimeNs resume_after = 0;            // a stand or hold resumes once clear, settled and at rest this long (0: latch)
+  std::uint32_t max_resumes = 0;      // resumes per run; the action after the last one latches
   msg::Joints hold_kp{};              // stiff stance hold
   msg::Joints hold_kd{};
   msg::Joints damp_kd{};              // damping after a failed hold
   msg::Joints nominal_q{};            // fallback joint targets where a reading is unusable
 };
+
+// The robot's monitor tunables of config/control.yaml (robots.<robot>.monitor, README-control.md);
+// the caller turns the factors into MonitorConfig limits with the robot's URDF limits. A missing
+// block keeps these defaults; a bad key is a config::ConfigError naming file, line and key.
+struct MonitorTunables {
+  double joint_velocity_factor = 1.2;  // max_joint_velocity = this x the fastest joint's URDF rate limit
+  double joint_torque_factor = 1.05;   // max_joint_torque = this x each joint's effort limit
+  std::uint32_t limit_samples = 10;    // MonitorConfig::limit_samples (snapshots)
+  double resume_after = 0.0;           // s, MonitorConfig::resume_after (0: a hold latches)
+  std::uint32_t max_resumes = 0;       // MonitorConfig::max_resumes
+};
+MonitorTunables load_monitor_tunables(const std::string& file, std::string_view robot);
 
 // What the monitor looks at in one step.
 struct MonitorInput {
@@ -74,8 +97,8 @@ class SafetyMonitor {
   // Checks one step; returns the current action (latched).
   msg::SafetyStatus step(const MonitorInput& in) noexcept;
 
-  // The command that enforces the current action (kHoldStance / kDamp); for kNone the caller's
-  // controller command stands and this returns false.
+  // The command that enforces the current action (kHoldStance / kDamp); for kNone and kStand the
+  // caller's controller command stands and this returns false.
   bool safe_command(msg::JointCommand& out) const noexcept;
 
   // Operator reset after the cause is gone: back to kNone, counters kept.
@@ -87,6 +110,7 @@ class SafetyMonitor {
   bool stopped(TimeNs now) const { return stop_since_ >= 0 && now - stop_since_ >= cfg_.stop_hold + cfg_.stop_damp; }
   std::uint64_t count(msg::MonitorCause c) const { return counts_[static_cast<std::size_t>(c)]; }
   std::uint64_t triggers() const { return triggers_; }
+  std::uint64_t resumes() const { return resumes_; }
   // Events oldest first; at most kLogCapacity are kept (older ones are overwritten, counted).
   std::size_t events(std::array<MonitorEvent, kLogCapacity>& out) const noexcept;
 
@@ -98,7 +122,9 @@ class SafetyMonitor {
   MonitorConfig cfg_;
   msg::SafetyAction action_ = msg::SafetyAction::kNone;
   msg::MonitorCause cause_ = msg::MonitorCause::kNone;
-  TimeNs hold_since_ = 0;
+  TimeNs hold_since_ = 0;   // since when the action is kStand or kHoldStance
+  TimeNs clear_since_ = -1;  // holding: since when nothing is active and the robot is settled (-1: not)
+  std::uint64_t resumes_ = 0;
   TimeNs stop_asked_ = -1;  // when the operator stop was first seen (-1: none)
   TimeNs stop_since_ = -1;  // when its hold began (-1: not yet)
   TimeNs last_fresh_ = -1;

@@ -117,6 +117,28 @@ TEST_P(StackOnRobot, WalksToTheGoalOfTheFlatWorld) {
   std::printf("%s", r.summary.c_str());
 }
 
+// A transient fault mid-trot (issue 17): the monitor holds the stance, the legs in swing going
+// down to their nominal joints (frozen in the air, the Go2 fell in both cases), and once the
+// cause has been clear for resume_after (config/control.yaml) the walk resumes and reaches the
+// goal. ANYmal C still tips over in this hold (docs/benchmark.md): not asserted for it.
+TEST(StackFaults, TransientFaultWhileWalkingHoldsThenResumesToTheGoal) {
+  for (const FaultCase fc : {FaultCase{hal::Fault::Kind::kNanJoint, 0.05, "not_a_number"},
+                             FaultCase{hal::Fault::Kind::kDropSnapshots, 0.2, "stale_snapshot"}}) {
+    cli::StackConfig c = config("go2", 0.0);
+    c.control_yaml = src("config/control.yaml");
+    walk(c, false);
+    c.faults.push_back(hal::Fault{fc.kind, from_seconds(2.5), from_seconds(fc.duration), 4});
+    Stack s(c);
+    s.run();
+    const StackReport r = s.report();
+    EXPECT_EQ(r.outcome, "success") << fc.cause << "\n" << r.summary;
+    EXPECT_GE(r.monitor_triggers, 1u) << fc.cause << "\n" << r.summary;
+    EXPECT_EQ(r.monitor_resumes, 1u) << fc.cause << "\n" << r.summary;
+    EXPECT_NE(r.summary.find(std::string(fc.cause) + " -> resumed"), std::string::npos) << r.summary;
+    EXPECT_EQ(r.monitor_action, "none") << r.summary;
+  }
+}
+
 // The main job's configuration: perception in the loop and the MPC's footholds snapped to the
 // perceived planar regions.
 TEST(StackWalking, WalksToTheGoalWithFootholdsOnPerceivedRegions) {

@@ -1,1 +1,2 @@
 quadpips_test(NAME control_monitor_test SOURCES monitor_test.cpp DEPS quadpips_control_monitor LABELS wbc monitor)
+quadpips_test(NAME control_monitor_config_test SOURCES monitor_config_test.cpp DEPS quadpips_control_monitor LABELS monitor)

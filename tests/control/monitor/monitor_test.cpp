@@ -35,7 +35,8 @@ msg::SensorSnapshot healthy(TimeNs t) {
 }
 
 struct Harness {
-  SafetyMonitor mon{config()};
+  explicit Harness(const MonitorConfig& c = config()) : mon(c) {}
+  SafetyMonitor mon;
   msg::SensorSnapshot snap;
   TimeNs t = 0;
   bool stop = false;  // the operator's stop request
@@ -274,6 +275,148 @@ TEST(SafetyMonitor, RateOrTorqueBeyondItsLimitCountsOnlyWhenItLasts) {
     EXPECT_EQ(mon.count(MonitorCause::kJointVelocity), expected) << lasting << " ms";
     EXPECT_EQ(mon.count(MonitorCause::kJointTorque), expected) << lasting << " ms";
     EXPECT_EQ(mon.action() == msg::SafetyAction::kNone, lasting < 10) << lasting << " ms";
+  }
+}
+
+MonitorConfig resuming() {
+  MonitorConfig c = config();
+  c.resume_after = 500 * kNsPerMs;
+  c.max_resumes = 2;
+  return c;
+}
+
+// A transient fault holds the stance; once nothing has been active and the robot settled and at
+// rest for resume_after, the walk resumes (action none), and the joint it damped is servoed again.
+TEST(SafetyMonitor, TransientFaultResumesOnceClearForResumeAfter) {
+  Harness h(resuming());
+  h.run_healthy(100);
+  for (int i = 0; i < 50; ++i) {  // 50 ms of a NaN joint
+    h.snap = healthy(h.t + kNsPerMs);
+    h.snap.q[4] = std::numeric_limits<double>::quiet_NaN();
+    h.tick();
+  }
+  EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance);
+  h.run_healthy(499);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance) << "clear for 499 ms: still holding";
+  h.run_healthy(2);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kNone) << "clear for 500 ms: resumed";
+  EXPECT_EQ(h.mon.resumes(), 1u);
+  std::array<MonitorEvent, SafetyMonitor::kLogCapacity> ev{};
+  ASSERT_EQ(h.mon.events(ev), 2u);
+  EXPECT_EQ(ev[1].cause, MonitorCause::kNotANumber) << "the resume names the cause it held for";
+  EXPECT_EQ(ev[1].action, SafetyAction::kNone);
+  EXPECT_NEAR(ev[1].value, 0.55, 0.01) << "held 50 ms of fault + 500 ms clear";
+  msg::JointCommand cmd;
+  EXPECT_FALSE(h.mon.safe_command(cmd)) << "the controller's command stands again";
+}
+
+// What keeps a hold from resuming: a cause still active, an attitude not settled, a base still
+// moving, an operator stop; and after max_resumes the next hold latches.
+TEST(SafetyMonitor, HoldResumesOnlyWhenClearSettledAtRestAndWithinMaxResumes) {
+  {  // persistent: the cause never clears
+    Harness h(resuming());
+    h.run_healthy(100);
+    for (int i = 0; i < 3000; ++i) {
+      h.snap = healthy(h.t + kNsPerMs);
+      h.snap.q[4] = std::numeric_limits<double>::quiet_NaN();
+      h.tick();
+    }
+    EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance);
+    EXPECT_EQ(h.mon.resumes(), 0u);
+  }
+  {  // the base still moving (0.2 m/s): not at rest
+    Harness h(resuming());
+    h.run_healthy(100);
+    for (int i = 0; i < 30; ++i) h.tick(false);  // stale snapshots: hold
+    ASSERT_EQ(h.mon.action(), SafetyAction::kHoldStance);
+    h.state.linear_velocity = {0.2, 0.0, 0.0};
+    h.run_healthy(2000);
+    EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance);
+    h.state.linear_velocity = {0.01, 0.0, 0.0};
+    h.run_healthy(600);
+    EXPECT_EQ(h.mon.action(), SafetyAction::kNone) << "at rest: resumed";
+  }
+  {  // tilted beyond settle_factor x max_pitch (0.3 rad) but inside max_pitch: not settled
+    Harness h(resuming());
+    h.run_healthy(100);
+    for (int i = 0; i < 30; ++i) h.tick(false);
+    const double pitch = 0.4;
+    for (int i = 0; i < 900; ++i) {  // inside hold_timeout: no damping yet
+      h.snap = healthy(h.t + kNsPerMs);
+      h.snap.imu.orientation = {std::cos(pitch / 2), 0, std::sin(pitch / 2), 0};
+      h.tick();
+    }
+    EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance);
+  }
+  {  // after max_resumes (2), the third hold latches
+    Harness h(resuming());
+    h.run_healthy(100);
+    for (int k = 0; k < 3; ++k) {
+      for (int i = 0; i < 30; ++i) h.tick(false);
+      h.run_healthy(1000);
+    }
+    EXPECT_EQ(h.mon.resumes(), 2u);
+    EXPECT_EQ(h.mon.count(MonitorCause::kStaleSnapshot), 3u);
+    EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance);
+  }
+  {  // an operator stop never resumes: it damps
+    Harness h(resuming());
+    h.run_healthy(100);
+    h.stop = true;
+    h.run_healthy(3000);
+    EXPECT_EQ(h.mon.resumes(), 0u);
+    EXPECT_EQ(h.mon.action(), SafetyAction::kDamp);
+  }
+}
+
+// A joint past its rate limit with the sensors healthy: the controller stands the robot (kStand,
+// no override: its command lands the swings); once clear and at rest, the walk resumes. A rate
+// fault that outlasts stand_timeout, or another cause during the stand, holds the joints.
+TEST(SafetyMonitor, RateFaultStandsTheRobotThenResumesOrEscalatesToAHold) {
+  const auto overspeed = [](Harness& h, int ms) {
+    for (int i = 0; i < ms; ++i) {
+      h.snap = healthy(h.t + kNsPerMs);
+      h.snap.dq[5] = 40.0;  // beyond max_joint_velocity 25
+      h.tick();
+    }
+  };
+  {
+    MonitorConfig c = resuming();
+    c.limit_samples = 10;
+    Harness h(c);
+    h.run_healthy(100);
+    h.contact = {true, false, false, true};  // mid-trot
+    overspeed(h, 15);
+    EXPECT_EQ(h.mon.action(), SafetyAction::kStand);
+    msg::JointCommand cmd;
+    EXPECT_FALSE(h.mon.safe_command(cmd)) << "a stand is the controller's: no joint freeze mid-swing";
+    h.run_healthy(1000);
+    EXPECT_EQ(h.mon.action(), SafetyAction::kStand) << "the reference still has two feet up: not at rest";
+    h.contact = {true, true, true, true};
+    h.run_healthy(499);
+    EXPECT_EQ(h.mon.action(), SafetyAction::kStand);
+    h.run_healthy(2);
+    EXPECT_EQ(h.mon.action(), SafetyAction::kNone) << "every foot down and clear for 500 ms: resumed";
+    EXPECT_EQ(h.mon.resumes(), 1u);
+  }
+  {  // the rate fault persists past stand_timeout (200 ms): hold
+    Harness h(resuming());
+    h.run_healthy(100);
+    overspeed(h, 150);
+    EXPECT_EQ(h.mon.action(), SafetyAction::kStand);
+    overspeed(h, 100);
+    EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance);
+    msg::JointCommand cmd;
+    EXPECT_TRUE(h.mon.safe_command(cmd));
+  }
+  {  // a data fault during the stand: hold at once
+    Harness h(resuming());
+    h.run_healthy(100);
+    overspeed(h, 2);
+    ASSERT_EQ(h.mon.action(), SafetyAction::kStand);
+    for (int i = 0; i < 30; ++i) h.tick(false);
+    EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance);
+    EXPECT_EQ(h.mon.count(MonitorCause::kStaleSnapshot), 1u);
   }
 }
 
