@@ -12,6 +12,9 @@ robots:
       # this long, the walk resumes, at most max_resumes times per run.
       resume_after: 0.5       # s
       max_resumes: 5
+      # Ours: no good depth frame for this long (dropped by the camera task's depth_check,
+      # perception.yaml, or none at all) stands the robot until the stream is back.
+      depth_timeout: 0.3      # s
   anymal_c:
     mpc:
       # legged_control's, as the Go2's. Tried 0.5 (docs/benchmark.md): with the torso placed along
@@ -22,3 +25,4 @@ robots:
     monitor:
       resume_after: 0.5       # s (ours, as the Go2's)
       max_resumes: 5
+      depth_timeout: 0.3      # s

@@ -23,6 +23,17 @@ egocan:
     radius: 2                  # 0 = the paper's forward differences; r: (2r+1)^2 window
     max_jump: 0.05             # relative depth jump between neighbours that is a discontinuity
 
+# The camera task's health check of every raw frame (perception/depth_check): a bad frame is
+# counted and dropped; no good frame for the monitor's depth_timeout (control.yaml) stands the
+# robot. Valid depths are the robot camera's own range (robot YAML camera.min_range, max_range).
+depth_check:
+  max_out_of_range_fraction: 0.01  # finite but out of range, or infinite (a live camera writes NaN)
+  min_valid_fraction: 0.05     # fewer valid pixels: a blind frame
+  loss_ratio: 0.3              # valid fraction below this x its running mean: a sudden loss
+  mean_rate: 0.05              # weight of a good frame in that running mean
+  frozen_frames: 10            # bit-identical sampled pixels this many frames in a row: frozen
+  stride: 7                    # every 7th pixel is sampled
+
 # The steppability task (5 Hz, low priority): conditioning + the network on the newest depth frame;
 # its labels go to the egocan with that frame's pose (egocan.label_*).
 steppability:

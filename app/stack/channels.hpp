@@ -14,6 +14,7 @@ struct Channels {
   LetChannel<msg::JointCommand> safe_command;
   LetChannel<msg::JointCommand> joint_command;
   LetChannel<msg::DepthFrame> depth_frame;
+  LetChannel<msg::DepthHealth> depth_health;
   LetChannel<msg::EgocanFloor> egocan_floor;
   LetChannel<msg::StepLabels> step_labels;  // refs into the steppability task's StepLabelFrame pool
   LetChannel<msg::PlanarRegions> planar_regions;

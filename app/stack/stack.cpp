@@ -33,6 +33,7 @@
 #include "control/wbc/wbc.hpp"
 #include "executive/task_table.hpp"
 // superpixels before egocan: egocan.hpp declares a namespace-scope kEmpty that the enum would shadow
+#include "perception/depth_check/depth_check.hpp"
 #include "perception/regions/regions.hpp"
 #include "perception/superpixels/superpixels.hpp"
 #include "perception/egocan/egocan.hpp"
@@ -129,6 +130,7 @@ struct MonitorTask final : Task {
   msg::BaseState state{};
   msg::JointCommand safe{};
   msg::ControlStatus control{};
+  msg::DepthHealth depth{};
   std::uint64_t last_seq = UINT64_MAX;
   const std::atomic<bool>* stop_requested = nullptr;  // Stack::request_stop()
   MonitorTask(Channels& c, const control::MonitorConfig& cfg) : ch(c), monitor(cfg) {}
@@ -143,6 +145,7 @@ struct MonitorTask final : Task {
     in.control_overrun_streak = control_stats ? control_stats->overrun_streak() : 0;
     in.stop_requested = stop_requested != nullptr && stop_requested->load(std::memory_order_relaxed);
     if (ch.control_status.read(c.read_same_group, control) != kNoLabel) in.reference_contact = control.contact;
+    if (ch.depth_health.read(c.read, depth) != kNoLabel) in.depth = &depth;
     last_seq = have ? snap.seq : last_seq;
     const msg::SafetyStatus status = monitor.step(in);
     ch.safety.write(status, c.publish_now);
@@ -245,7 +248,6 @@ struct MpcTask final : Task {
   msg::SafetyStatus safety{};
   msg::SafetyAction monitor_action = msg::SafetyAction::kNone;
   double stand_all_down = 0.0;  // s, state clock: the swings in progress when kStand came have landed
-  std::uint64_t resumed = 0;
   const model::RigidBodyModel& model;
   std::unique_ptr<model::ModelData> model_data;  // the trace's whole-robot CoM (with `trace` only)
   MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::mpc::MpcConfig& mc,
@@ -379,7 +381,6 @@ struct MpcTask final : Task {
         on_reference = false;
         stand_from(t);
       } else if (action == msg::SafetyAction::kNone) {
-        ++resumed;
         on_reference = false;
         if (follow_reference) {
           stand_from(t);
@@ -455,18 +456,21 @@ struct HalWriteTask final : Task {
   }
 };
 
-// Polls the camera; new frames go into the frame pool and out as a FrameRef. The newest few
-// published frames stay referenced here, so a consumer that reads the ref a period later can
-// still retain it.
+// Polls the camera; new frames are checked (perception/depth_check), a bad one counted and
+// dropped, a good one goes into the frame pool and out as a FrameRef. The newest few published
+// frames stay referenced here, so a consumer that reads the ref a period later can still retain it.
 struct CameraReadTask final : Task {
   static constexpr std::size_t kKeep = 3;
   hal::Hal& hal;
   Channels& ch;
   FramePool<msg::DepthImage>& pool;
+  perception::DepthCheck check;
+  msg::DepthHealth health{};
   std::array<FrameRef, kKeep> kept{};
   std::size_t next = 0;
   std::uint64_t seq = 0, dropped = 0;
-  CameraReadTask(hal::Hal& h, Channels& c, FramePool<msg::DepthImage>& p) : hal(h), ch(c), pool(p) {}
+  CameraReadTask(hal::Hal& h, Channels& c, FramePool<msg::DepthImage>& p, const perception::DepthCheckSettings& s)
+      : hal(h), ch(c), pool(p), check(s) {}
   void step(const TaskContext& c) override {
     const FrameRef ref = pool.acquire();
     if (!ref.valid()) {
@@ -478,6 +482,17 @@ struct CameraReadTask final : Task {
       pool.release(ref);
       return;
     }
+    const perception::DepthVerdict v = check.check(*img);
+    health.t_sample = img->t_sample;
+    health.verdict = static_cast<std::uint8_t>(v);
+    if (v != perception::DepthVerdict::kOk) {
+      ++health.bad_frames;
+      pool.release(ref);
+      ch.depth_health.write(health, c.publish_now);
+      return;
+    }
+    health.last_good = img->t_sample;
+    ch.depth_health.write(health, c.publish_now);
     pool.release(kept[next]);
     kept[next] = ref;
     next = (next + 1) % kKeep;
@@ -956,6 +971,7 @@ control::MonitorConfig monitor_config(const robot::RobotDescription& r, const co
   m.max_joint_velocity = t.joint_velocity_factor * max_dq;
   m.limit_samples = t.limit_samples;
   m.resume_after = from_seconds(t.resume_after);
+  m.depth_timeout = from_seconds(t.depth_timeout);
   m.max_resumes = t.max_resumes;
   return m;
 }
@@ -1119,7 +1135,14 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     }
   }
   s.hal_write = std::make_unique<HalWriteTask>(io, *s.ch);
-  s.camera = std::make_unique<CameraReadTask>(io, *s.ch, *s.depth_pool);
+  perception::DepthCheckSettings dcs;
+  if (!cfg.perception_yaml.empty()) {
+    const config::Node perception_root = config::Node::load_file(cfg.perception_yaml);
+    if (const auto d = perception_root.find("depth_check")) dcs = perception::depth_check_settings_from_yaml(*d);
+  }
+  dcs.min_range = s.robot.camera.min_range;  // the camera's own range (robot YAML)
+  dcs.max_range = s.robot.camera.max_range;
+  s.camera = std::make_unique<CameraReadTask>(io, *s.ch, *s.depth_pool, dcs);
   s.ex.bind("hal_read", s.hal_read.get());
   s.ex.bind("estimator", s.estimator.get());
   s.ex.bind("monitor", s.monitor.get());
@@ -1269,7 +1292,13 @@ StackReport Stack::report() const {
   o << "hal: snapshots " << hc.snapshots << ", stale reads " << hc.stale_reads << ", depth frames "
     << hc.depth_frames << ", dropped frames " << hc.dropped_frames << ", bad messages " << hc.bad_messages
     << ", commands " << hc.commands << ", rejected commands " << hc.rejected_commands << "\n";
-  o << "camera task: frames published " << s.camera->seq << ", pool exhausted " << s.camera->dropped << "\n";
+  o << "camera task: frames published " << s.camera->seq << ", pool exhausted " << s.camera->dropped << ", bad frames dropped "
+    << s.camera->health.bad_frames;
+  for (std::size_t v = 1; v < perception::kDepthVerdicts; ++v) {
+    const auto verdict = static_cast<perception::DepthVerdict>(v);
+    if (s.camera->check.count(verdict) > 0) o << ", " << perception::verdict_name(verdict) << " " << s.camera->check.count(verdict);
+  }
+  o << "\n";
   const auto& mon = s.monitor->monitor;
   if (s.faults) o << "fault injection: " << s.faults->injected() << " corrupted or withheld readings\n";
   o << "wbc: failed solves " << s.wbc->failures() << (s.wbc->balancing() ? "" : " (still standing up)") << ", ticks on the MPC's reference "

@@ -90,6 +90,15 @@ struct DepthImage {
   std::array<float, static_cast<std::size_t>(kDepthMaxWidth) * kDepthMaxHeight> depth{};
 };
 
+// The camera task's health check of the depth stream (perception/depth_check): bad frames are
+// counted and dropped there; the monitor stands the robot when no good frame came for too long.
+struct DepthHealth {
+  TimeNs t_sample = 0;     // of the newest frame read
+  TimeNs last_good = -1;   // of the newest good (published) frame; -1: none yet
+  std::uint8_t verdict = 0;  // perception::DepthVerdict of the newest frame (0: ok)
+  std::uint64_t bad_frames = 0;  // dropped so far
+};
+
 // What travels on the channel: which pool slot holds the frame.
 struct DepthFrame {
   TimeNs t_sample = 0;

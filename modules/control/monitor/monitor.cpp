@@ -72,9 +72,10 @@ void SafetyMonitor::log(const MonitorEvent& e) noexcept {
 void SafetyMonitor::trigger(TimeNs t, MonitorCause cause, double value, int joint) noexcept {
   ++counts_[static_cast<std::size_t>(cause)];
   ++triggers_;
-  // The controller can still stand the robot on a rate or torque fault; on anything else (or
-  // while it stands) the joints are held.
-  const bool controller_can_stand = cause == MonitorCause::kJointVelocity || cause == MonitorCause::kJointTorque;
+  // The controller can still stand the robot on a rate or torque fault or a depth stream gone
+  // bad; on anything else (or while it stands) the joints are held.
+  const bool controller_can_stand =
+      cause == MonitorCause::kJointVelocity || cause == MonitorCause::kJointTorque || cause == MonitorCause::kBadFrame;
   if (action_ == SafetyAction::kNone || (action_ == SafetyAction::kStand && !controller_can_stand)) {
     action_ = action_ == SafetyAction::kNone && controller_can_stand ? SafetyAction::kStand : SafetyAction::kHoldStance;
     cause_ = cause;
@@ -155,6 +156,9 @@ msg::SafetyStatus SafetyMonitor::step(const MonitorInput& in) noexcept {
   }
   if (attitude_known && (std::fabs(roll) > cfg_.max_roll || std::fabs(pitch) > cfg_.max_pitch)) {
     raise(MonitorCause::kAttitude, std::fabs(roll) > cfg_.max_roll ? roll : pitch, -1);
+  }
+  if (cfg_.depth_timeout > 0 && in.depth != nullptr && in.depth->last_good >= 0 && now - in.depth->last_good > cfg_.depth_timeout) {
+    raise(MonitorCause::kBadFrame, to_seconds(now - in.depth->last_good), -1);
   }
   if (cfg_.overrun_streak > 0 && in.control_overrun_streak >= cfg_.overrun_streak) {
     raise(MonitorCause::kOverrunStreak, static_cast<double>(in.control_overrun_streak), -1);

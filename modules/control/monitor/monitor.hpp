@@ -2,7 +2,8 @@
 // Safety monitor (paper Sec. VII-A, "reference trajectory publication monitoring"): watches the
 // sensors, the state estimate and the executive for abnormal roll/pitch, joint velocity or torque,
 // a NaN anywhere, a stale snapshot, a frozen IMU or a streak of control overruns. A joint past its
-// rate or torque limit, with the sensors and the estimate healthy, asks the controller to stand
+// rate or torque limit, with the sensors and the estimate healthy, or no good depth frame for
+// `depth_timeout` (the perception has nothing new to plan on), asks the controller to stand
 // (kStand: the swings in progress land, then all feet down; freezing the joints mid-trot threw
 // ANYmal C over); if it lasts `stand_timeout`, or any other cause triggers, it aborts the reference
 // and holds the stance (stiff joint PD at the joints' last good positions, closed by the motor
@@ -43,6 +44,7 @@ struct MonitorConfig {
   TimeNs stop_damp = 500 * kNsPerMs;   // and is over (stopped()) once it has damped this long
   double settle_factor = 0.5;         // "settled": roll/pitch below this share of the limits
   TimeNs stand_timeout = 200 * kNsPerMs;  // a rate or torque fault still active after this holds
+  TimeNs depth_timeout = 0;           // no good depth frame for this long: kBadFrame, stand (0: off)
   TimeNs resume_after = 0;            // a stand or hold resumes once clear, settled and at rest this long (0: latch)
   std::uint32_t max_resumes = 0;      // resumes per run; the action after the last one latches
   msg::Joints hold_kp{};              // stiff stance hold
@@ -59,6 +61,7 @@ struct MonitorTunables {
   double joint_torque_factor = 1.05;   // max_joint_torque = this x each joint's effort limit
   std::uint32_t limit_samples = 10;    // MonitorConfig::limit_samples (snapshots)
   double resume_after = 0.0;           // s, MonitorConfig::resume_after (0: a hold latches)
+  double depth_timeout = 0.0;          // s, MonitorConfig::depth_timeout (0: off)
   std::uint32_t max_resumes = 0;       // MonitorConfig::max_resumes
 };
 MonitorTunables load_monitor_tunables(const std::string& file, std::string_view robot);
@@ -74,6 +77,7 @@ struct MonitorInput {
   // The contacts of the reference the controller tracks (ControlStatus::contact): an operator
   // stop holds the stance once they are all down, not a trot's two feet mid-swing.
   std::array<bool, msg::kLegs> reference_contact{true, true, true, true};
+  const msg::DepthHealth* depth = nullptr;  // the camera's health check (null: no camera)
 };
 
 struct MonitorEvent {

@@ -139,6 +139,27 @@ TEST(StackFaults, TransientFaultWhileWalkingHoldsThenResumesToTheGoal) {
   }
 }
 
+// A depth stream gone bad while walking on perceived regions (issue 17: corrupt_depth was never
+// detected, the regions went from 211 to 0 and the Go2 fell): the camera task drops the bad
+// frames, the monitor stands the robot, and it walks on to the goal once the frames are back.
+TEST(StackFaults, CorruptDepthWhileWalkingStandsThenResumesToTheGoal) {
+  cli::StackConfig c = config("go2", 0.0);
+  c.perception_yaml = src("config/perception.yaml");
+  c.regions_yaml = src("config/regions.yaml");
+  c.planning_yaml = src("config/planning.yaml");
+  c.control_yaml = src("config/control.yaml");
+  walk(c, true);
+  c.faults.push_back(hal::Fault{hal::Fault::Kind::kCorruptDepth, from_seconds(2.0), from_seconds(1.0), 0});
+  Stack s(c);
+  s.run();
+  const StackReport r = s.report();
+  EXPECT_EQ(r.outcome, "success") << r.summary;
+  EXPECT_NE(r.summary.find("bad_frame -> stand"), std::string::npos) << r.summary;
+  EXPECT_NE(r.summary.find("bad_frame -> resumed"), std::string::npos) << r.summary;
+  EXPECT_NE(r.summary.find("out of range"), std::string::npos) << "the dropped frames, with their reason\n" << r.summary;
+  EXPECT_EQ(r.monitor_resumes, 1u) << r.summary;
+}
+
 // The main job's configuration: perception in the loop and the MPC's footholds snapped to the
 // perceived planar regions.
 TEST(StackWalking, WalksToTheGoalWithFootholdsOnPerceivedRegions) {

@@ -43,6 +43,7 @@ struct Harness {
   std::array<bool, msg::kLegs> contact{true, true, true, true};  // the tracked reference's
   msg::BaseState state{};  // at rest
   bool with_state = true;  // false: no estimate (the stop cannot tell the robot is at rest)
+  const msg::DepthHealth* depth = nullptr;  // the camera task's health check
   msg::SafetyStatus tick(bool fresh = true, std::uint32_t overruns = 0) {
     t += kNsPerMs;
     MonitorInput in;
@@ -54,6 +55,7 @@ struct Harness {
     in.reference_contact = contact;
     state.valid = true;
     in.state = with_state ? &state : nullptr;
+    in.depth = depth;
     return mon.step(in);
   }
   void run_healthy(int ms) {
@@ -418,6 +420,38 @@ TEST(SafetyMonitor, RateFaultStandsTheRobotThenResumesOrEscalatesToAHold) {
     EXPECT_EQ(h.mon.action(), SafetyAction::kHoldStance);
     EXPECT_EQ(h.mon.count(MonitorCause::kStaleSnapshot), 1u);
   }
+}
+
+// No good depth frame for depth_timeout: the perception has nothing new, the controller stands the
+// robot (kBadFrame, no override), and it resumes once good frames are back. Before the first good
+// frame nothing is judged.
+TEST(SafetyMonitor, DepthStreamGoneBadStandsTheRobotUntilItIsBack) {
+  MonitorConfig c = resuming();
+  c.depth_timeout = 300 * kNsPerMs;
+  Harness h(c);
+  msg::DepthHealth depth;
+  h.depth = &depth;
+  h.run_healthy(1000);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kNone) << "no good frame yet: not judged";
+  const auto frames = [&](int ms, bool good) {
+    for (int i = 0; i < ms; ++i) {
+      if (good && i % 33 == 0) depth.last_good = h.t;
+      h.run_healthy(1);
+    }
+  };
+  frames(500, true);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kNone);
+  frames(290, false);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kNone) << "under 300 ms without a good frame: inside depth_timeout";
+  frames(20, false);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kStand);
+  EXPECT_EQ(h.mon.count(MonitorCause::kBadFrame), 1u);
+  msg::JointCommand cmd;
+  EXPECT_FALSE(h.mon.safe_command(cmd));
+  frames(2000, false);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kStand) << "a stream that stays bad keeps the robot standing";
+  frames(600, true);
+  EXPECT_EQ(h.mon.action(), SafetyAction::kNone) << "frames back for resume_after: walk on";
 }
 
 TEST(SafetyMonitor, StepDoesNotAllocate) {
