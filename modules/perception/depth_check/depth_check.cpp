@@ -1,5 +1,6 @@
 #include "perception/depth_check/depth_check.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -33,8 +34,10 @@ const char* verdict_name(DepthVerdict v) {
   return "?";
 }
 
-DepthCheck::DepthCheck(const DepthCheckSettings& s)
-    : s_(s), last_sample_(msg::DepthImage{}.depth.size() / std::max<std::uint32_t>(1, s.stride) + 1) {}
+DepthCheck::DepthCheck(const DepthCheckSettings& s) : s_(s) {
+  s_.stride = std::max<std::uint32_t>(1, s_.stride);  // the pixel loop's step
+  last_sample_.resize(static_cast<std::size_t>(msg::kDepthMaxWidth) * msg::kDepthMaxHeight / s_.stride + 1);
+}
 
 DepthVerdict DepthCheck::check(const msg::DepthImage& f) noexcept {
   const auto verdict = [&](DepthVerdict v) {
