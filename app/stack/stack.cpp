@@ -255,6 +255,22 @@ struct MpcTask final : Task {
       : ch(c), mpc(m, r, mc), gait_spec(g), gait(g, 0.0), speed(v), on_regions(use_regions),
         follow_reference(use_reference), model(m) {}
 
+  // The walk begins (or resumes) at t: reference mode stands until the swing TO's first
+  // reference; twist mode starts its gait, the twist ramping in from walk_start.
+  void begin_walk(double t) {
+    if (follow_reference) {
+      stand_from(t);
+    } else {
+      gait.set_gait(gait_spec, t);
+    }
+    walk_start = t;
+  }
+  // A zero twist (leaves reference mode).
+  void stand_still() {
+    twist = msg::TwistCommand{};
+    twist.t_sample = state.t_sample;
+    mpc.set_command(twist);
+  }
   void stand_from(double t) {
     sequence.count = 1;
     sequence.start[0] = t;
@@ -359,12 +375,7 @@ struct MpcTask final : Task {
       ch.goal.read(c.read, goal);
       origin = Eigen::Vector2d(state.world_T_base.translation[0], state.world_T_base.translation[1]);
       heading = std::atan2(goal.y - origin.y(), goal.x - origin.x());
-      if (follow_reference) {
-        stand_from(t);
-      } else {
-        gait.set_gait(gait_spec, t);
-      }
-      walk_start = t;
+      begin_walk(t);
     }
     ch.goal.read(c.read, goal);
     if (on_regions && ch.planar_regions.read(c.read, regions) != kNoLabel) mpc.set_regions(&regions);
@@ -382,12 +393,7 @@ struct MpcTask final : Task {
         stand_from(t);
       } else if (action == msg::SafetyAction::kNone) {
         on_reference = false;
-        if (follow_reference) {
-          stand_from(t);
-        } else {
-          gait.set_gait(gait_spec, t);
-        }
-        walk_start = t;  // the twist ramps in again
+        begin_walk(t);  // from where the robot stands; the twist ramps in again
       }
       monitor_action = action;
     }
@@ -396,19 +402,13 @@ struct MpcTask final : Task {
         on_reference = false;
         stand_from(t);
       }
-      twist = msg::TwistCommand{};
-      twist.t_sample = state.t_sample;
-      mpc.set_command(twist);
+      stand_still();
     } else if (action == msg::SafetyAction::kStand) {
       // on the reference until the swings in progress have landed on their footholds
     } else if (stopping) {
       // On a reference the swings land where it planned them (on the footholds); then, as in
       // twist mode at once, the MPC stands on a zero twist.
-      if (!(on_reference && t < stop_all_down)) {
-        twist = msg::TwistCommand{};
-        twist.t_sample = state.t_sample;
-        mpc.set_command(twist);
-      }
+      if (!(on_reference && t < stop_all_down)) stand_still();
     } else if (follow_reference) {
       // set_command() would leave reference mode: only while there is no reference.
       twist = msg::TwistCommand{};
