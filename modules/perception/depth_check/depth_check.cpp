@@ -8,11 +8,8 @@ namespace quadpips::perception {
 
 DepthCheckSettings depth_check_settings_from_yaml(const config::Node& m) {
   DepthCheckSettings s;
-  m.expect_only({"min_range", "max_range", "max_out_of_range_fraction", "min_valid_fraction", "loss_ratio", "mean_rate",
-                 "frozen_frames", "stride"});
-  s.min_range = m.get_double_or("min_range", s.min_range, 0.0, 100.0);
-  s.max_range = m.get_double_or("max_range", s.max_range, 0.0, 100.0);
-  if (!(s.min_range < s.max_range)) m.fail("expected min_range < max_range");
+  // The valid range is the camera's own (the robot YAML), set by the caller: not a key here.
+  m.expect_only({"max_out_of_range_fraction", "min_valid_fraction", "loss_ratio", "mean_rate", "frozen_frames", "stride"});
   s.max_out_of_range_fraction = m.get_double_or("max_out_of_range_fraction", s.max_out_of_range_fraction, 0.0, 1.0);
   s.min_valid_fraction = m.get_double_or("min_valid_fraction", s.min_valid_fraction, 0.0, 1.0);
   s.loss_ratio = m.get_double_or("loss_ratio", s.loss_ratio, 0.0, 1.0);

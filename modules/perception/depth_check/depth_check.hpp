@@ -21,7 +21,7 @@
 namespace quadpips::perception {
 
 struct DepthCheckSettings {
-  double min_range = 0.1;                 // m, valid depths (the camera's range)
+  double min_range = 0.1;                 // m, valid depths: the camera's range (robot YAML), set by the caller
   double max_range = 10.0;                // m
   double max_out_of_range_fraction = 0.01;
   double min_valid_fraction = 0.05;
@@ -32,6 +32,7 @@ struct DepthCheckSettings {
 };
 
 // The `depth_check` map of perception.yaml (README-perception.md); missing keys keep the defaults.
+// min_range and max_range are not read: they are the camera's (robot YAML).
 DepthCheckSettings depth_check_settings_from_yaml(const config::Node& map);
 
 enum class DepthVerdict : std::uint8_t { kOk = 0, kBadHeader, kOutOfRange, kTooFewValid, kSuddenLoss, kFrozen };

@@ -110,6 +110,12 @@ TEST(DepthCheck, ShippedSettingsParseAndBadKeysAreNamed) {
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("min_valid_fraction"), std::string::npos) << e.what();
   }
+  try {  // the valid range is the camera's (robot YAML): a key here would be silently overridden
+    (void)depth_check_settings_from_yaml(config::Node::load_string("max_range: 5\n", "inline.yaml"));
+    FAIL() << "accepted max_range";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_range"), std::string::npos) << e.what();
+  }
 }
 
 TEST(DepthCheck, CheckDoesNotAllocate) {
