@@ -173,7 +173,7 @@ FootholdSearchParams FootholdSearchParams::from_config(const config::Node& root,
 
   FootholdSearchParams p;
   const config::Node fs = root.at("foothold_search");
-  fs.expect_only({"gait", "acyclic", "goal_tolerance", "final_goal_tolerance", "step_cost", "stance_cost", "yaw_cost", "sync_cost", "min_clearance",
+  fs.expect_only({"gait", "acyclic", "goal_tolerance", "final_goal_tolerance", "step_cost", "stance_cost", "yaw_cost", "max_heading_error", "sync_cost", "min_clearance",
                   "heuristic_weight", "max_expansions", "max_nodes", "max_time_ms", "reach_frame", "torso_placement"});
   const std::string gait = fs.get_enum("gait", {"standing_trot", "trot", "static_walk"});
   p.gait = gait == "trot" ? Gait::kTrot : gait == "static_walk" ? Gait::kStaticWalk : Gait::kStandingTrot;
@@ -185,6 +185,7 @@ FootholdSearchParams FootholdSearchParams::from_config(const config::Node& root,
   p.step_cost = fs.get_double("step_cost", 0.0, 10.0);
   p.stance_cost = fs.get_double_or("stance_cost", 0.0, 0.0, 100.0);
   p.yaw_cost = fs.get_double_or("yaw_cost", 0.0, 0.0, 100.0);
+  p.max_heading_error = fs.get_double_or("max_heading_error", 0.0, 0.0, M_PI);
   p.sync_cost = fs.get_double_or("sync_cost", 0.0, 0.0, 100.0);
   p.min_clearance = fs.get_double_or("min_clearance", 0.0, 0.0, 1.0);
   p.heuristic_weight = fs.get_double("heuristic_weight", 1.0, 10.0);
@@ -260,6 +261,7 @@ struct FootholdSearch::Impl {
   bool capacity_hit = false;
 
   Vec3 goal = Vec3::Zero();
+  double goal_yaw = 0.0;  // q_LG's heading (rad)
   double tolerance = 0.25;  // of this plan: goal_tolerance, or final_goal_tolerance at the global goal
   double h_scale = 1.0;  // heuristic per metre of distance beyond the tolerance (see plan())
   FootholdSearchStats stats;
@@ -334,6 +336,11 @@ struct FootholdSearch::Impl {
            std::abs(x.dot(lf - lh) - p.stance.length) < l_lim && std::abs(x.dot(rf - rh) - p.stance.length) < l_lim;
   }
 
+  // Heading change between two nominal torsos: of their x axes' horizontal directions (rad).
+  static double heading_change(const Vec3& x, const Vec3& prev_x) {
+    return math::wrap_angle(std::atan2(x.y(), x.x()) - std::atan2(prev_x.y(), prev_x.x()));
+  }
+
   // The edge weight's terms beyond the torso distance (stance_cost, yaw_cost: the header).
   double shape_cost(const std::array<std::uint16_t, kLegs>& f, const Vec3& t, const Vec3& x, const Vec3& z,
                     const Vec3& prev_x, const std::array<std::uint16_t, kLegs>& u_feet) const {
@@ -361,9 +368,7 @@ struct FootholdSearch::Impl {
         c += p.sync_cost * std::hypot(d.x(), d.y());
       }
     }
-    if (p.yaw_cost > 0.0) {  // heading change: between the x axes' horizontal directions
-      c += p.yaw_cost * std::abs(math::wrap_angle(std::atan2(x.y(), x.x()) - std::atan2(prev_x.y(), prev_x.x())));
-    }
+    if (p.yaw_cost > 0.0) c += p.yaw_cost * std::abs(heading_change(x, prev_x));
     return c;
   }
 
@@ -406,6 +411,13 @@ struct FootholdSearch::Impl {
     if (!nominal_torso(f, t, x, z) || !stable(f, x, z)) {  // stance stability
       ++stats.rejected_stability;
       return;
+    }
+    if (p.max_heading_error > 0.0) {  // heading: within the bound of q_LG's yaw, or turning toward it
+      const double e = std::abs(math::wrap_angle(std::atan2(x.y(), x.x()) - goal_yaw));
+      if (e > p.max_heading_error && e > std::abs(math::wrap_angle(std::atan2(u.x_axis.y(), u.x_axis.x()) - goal_yaw))) {
+        ++stats.rejected_heading;
+        return;
+      }
     }
     if (p.reach_at_touchdown) {  // reachability of each swing foot from the new stance's torso
       const Vec3 y = z.cross(x);
@@ -624,6 +636,11 @@ struct FootholdSearch::Impl {
 
     // Start family.
     goal = to_vec(req.local_goal.translation);
+    {
+      const msg::Quatd& q = req.local_goal.rotation;
+      const Vec3 gx = math::Quat(q[0], q[1], q[2], q[3]).normalized() * Vec3::UnitX();
+      goal_yaw = std::atan2(gx.y(), gx.x());
+    }
     tolerance = req.final_goal && p.final_goal_tolerance > 0.0 ? p.final_goal_tolerance : p.goal_tolerance;
     ++gen;
     if (gen == 0) {

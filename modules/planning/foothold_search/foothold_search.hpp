@@ -19,6 +19,8 @@
 //                     lengths, measured in the stance's nominal torso frame (signed: a left foot
 //                     right of its right foot is a negative width);
 //   swing distance    ||p_liftoff - p_touchdown|| <= d_max_swing;
+//   heading           (ours) the new stance's nominal torso heading within max_heading_error of
+//                     q_LG's yaw, or nearer to it than the stance before's;
 //   clearance         the touchdown region's pose lies min_clearance inside its boundary (ours:
 //                     the swing TO's margin, so the TO never refuses a foothold for it);
 //   kinematics        where a StanceFeasibility is set (ours): the swing TO's own IK reaches the
@@ -132,6 +134,11 @@ struct FootholdSearchParams {
   // Ours: metres per metre of the difference between two swing feet's steps (xy): a diagonal pair
   // that steps alike (a straight trot) costs nothing, one foot racing ahead of its partner does.
   double sync_cost = 0.0;
+  // Ours: a new stance's nominal torso heading lies within this of q_LG's yaw (rad; 0: any), or
+  // turns toward it. The stability test measures widths and lengths in the stance's own frame, so
+  // a stance skewed into a parallelogram (the feet of a pair half a body length apart along the
+  // way) passes it with its heading turned; the robot, facing the torso path, stands on it askew.
+  double max_heading_error = 0.0;
   // A touchdown region's pose must lie this far inside its boundary (msg::region_clearance): the
   // margin the swing TO keeps (one feasibility model for both). 0: any region.
   double min_clearance = 0.0;           // m
@@ -183,6 +190,7 @@ struct FootholdSearchStats {
   std::uint64_t rejected_swing_distance = 0;  // touchdown region farther than d_max_swing
   std::uint64_t rejected_reach = 0;           // outside the superquadric
   std::uint64_t rejected_stability = 0;       // full stance outside the ideal stance's errors
+  std::uint64_t rejected_heading = 0;         // nominal torso heading off q_LG's by more than max_heading_error
   std::uint64_t rejected_clearance = 0;       // touchdown region too small for the margin
   std::uint64_t rejected_kinematics = 0;      // no torso pose reaches the stance (StanceFeasibility)
   std::uint32_t start_on_regions = 0;         // start feet on a region (of 4)

@@ -553,6 +553,37 @@ TEST(FootholdSearch, StanceAndYawCostsKeepTheStanceNearTheIdealOne) {
   EXPECT_LE(yaw_ours, 0.15);
 }
 
+// max_heading_error: every stance's nominal heading within the bound of the local goal's yaw (0
+// here, as the start's). With the paper's edge weight (no stance, yaw or sync cost) the plan on
+// the tiles wanders 0.14 rad (the test above); bounded at 0.05 rad it may not, and the checker
+// (which applies the same rule independently) accepts the plan.
+TEST(FootholdSearch, HeadingStaysWithinItsBoundOfTheLocalGoalsYaw) {
+  double worst[2] = {0.0, 0.0};
+  for (const bool bounded : {false, true}) {
+    Flat f;
+    f.p.stance_cost = f.p.yaw_cost = f.p.sync_cost = 0.0;
+    f.p.max_heading_error = bounded ? 0.05 : 0.0;
+    f.p.max_expansions = 50000;
+    FootholdSearch s(f.p);
+    msg::FootholdPlan plan;
+    s.plan(f.sc->regions, f.req, plan);
+    ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
+    EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");
+    for (std::uint32_t k = 0; k < plan.count; ++k) {
+      check::Torso t;
+      ASSERT_TRUE(check::nominal_torso(f.sc->regions, plan.stances[k], f.p, t));
+      worst[bounded] = std::max(worst[bounded], std::abs(std::atan2(t.x.y(), t.x.x())));
+    }
+    if (bounded) {
+      EXPECT_GT(s.stats().rejected_heading, 0u);
+    }
+  }
+  std::printf("largest stance heading off the local goal's: %.3f rad unbounded, %.3f rad bounded at 0.05\n", worst[0],
+              worst[1]);
+  EXPECT_GT(worst[0], 0.05);
+  EXPECT_LE(worst[1], 0.05 + 1e-9);
+}
+
 TEST(FootholdSearch, StepUsesTheBaseStateAndTheTorsoPath) {
   Flat f;
   FootholdSearch s(f.p);

@@ -142,8 +142,16 @@ namespace {
 // The checks of one transition; nullptr when valid, else the reason (detail, when given, gets
 // the numbers). Kept allocation-free on the valid and the plain-rejection paths: the oracle
 // calls it for every candidate.
+// The heading of a torso's x axis against a goal pose's x axis (rad, in [0, pi]).
+double heading_error(const Torso& t, const msg::PoseData& goal) {
+  const Eigen::Quaterniond q(goal.rotation[0], goal.rotation[1], goal.rotation[2], goal.rotation[3]);
+  const Eigen::Vector3d gx = q.normalized().toRotationMatrix().col(0);
+  const Eigen::Vector2d a = t.x.head<2>().normalized(), b = gx.head<2>().normalized();
+  return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+}
+
 const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchParams& p, const msg::Stance& a,
-                             const msg::Stance& b, unsigned moved, std::string* detail) {
+                             const msg::Stance& b, unsigned moved, const msg::PoseData& goal, std::string* detail) {
   if (moved == 0) return "no foot moved";
   Torso ta, tb;
   if (!nominal_torso(r, a, p, ta)) return "degenerate stance before the transition";
@@ -188,15 +196,21 @@ const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchPa
   }
   if (!tb_ok) return "degenerate stance after the transition";
   if (!stable(p, b, tb)) return "the stance after the transition violates the stance-stability bounds";
+  if (p.max_heading_error > 0.0) {
+    const double eb = heading_error(tb, goal);
+    if (eb > p.max_heading_error + kTol && eb > heading_error(ta, goal) + kTol) {
+      return "the stance turns away from the local goal's heading past max_heading_error";
+    }
+  }
   return nullptr;
 }
 
 }  // namespace
 
 std::string check_transition(const msg::PlanarRegions& r, const FootholdSearchParams& p, const msg::Stance& a,
-                             const msg::Stance& b, unsigned moved) {
+                             const msg::Stance& b, unsigned moved, const msg::PoseData& goal) {
   std::string detail;
-  const char* e = transition_error(r, p, a, b, moved, &detail);
+  const char* e = transition_error(r, p, a, b, moved, goal, &detail);
   if (e == nullptr) return {};
   return detail.empty() ? std::string(e) : std::string(e) + " (" + detail + ")";
 }
@@ -215,7 +229,7 @@ Report check_sequence(const msg::PlanarRegions& r, const FootholdSearchParams& p
   for (std::size_t k = 1; k < seq.size(); ++k) {
     if (rep.goal_distance <= p.goal_tolerance) break;
     const unsigned m = moved_mask(seq[k - 1], seq[k]);
-    const std::string e = check_transition(r, p, seq[k - 1], seq[k], m);
+    const std::string e = check_transition(r, p, seq[k - 1], seq[k], m, goal);
     if (!e.empty()) {
       rep.error = "transition " + std::to_string(k) + ": " + e;
       return rep;
@@ -256,7 +270,7 @@ Report check_plan(const msg::PlanarRegions& r, const FootholdSearchParams& p, co
     const msg::Stance& a = plan.stances[k - 1];
     const msg::Stance& b = plan.stances[k];
     const unsigned m = moved_mask(a, b);
-    std::string e = check_transition(r, p, a, b, m);
+    std::string e = check_transition(r, p, a, b, m, req.local_goal);
     if (e.empty()) {
       if (p.acyclic) {
         if (std::find(sets.begin(), sets.end(), m) == sets.end()) e = "swing set not allowed in acyclic mode";
@@ -343,7 +357,7 @@ OracleResult exhaustive(const msg::PlanarRegions& r, const FootholdSearchParams&
           }
           std::function<void(std::size_t, msg::Stance&)> place = [&](std::size_t i, msg::Stance& b) {
             if (i == legs.size()) {
-              if (transition_error(r, p, a, b, w, nullptr) != nullptr) return;
+              if (transition_error(r, p, a, b, w, req.local_goal, nullptr) != nullptr) return;
               Torso tb;
               nominal_torso(r, b, p, tb);
               dfs(b, tb, next, g + edge_cost(p, ta, tb, a, b), depth + 1);

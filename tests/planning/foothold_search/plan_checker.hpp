@@ -34,9 +34,10 @@ double pose_clearance(const msg::PlanarRegion& g);
 // The gait's swing sets as leg masks (bit i = leg i), in cycle order; acyclic: the allowed sets.
 std::vector<unsigned> gait_sets(Gait gait, bool acyclic);
 
-// Checks one transition a -> b (b's moved feet given by `moved`, a leg mask). Empty when valid.
+// Checks one transition a -> b (b's moved feet given by `moved`, a leg mask) toward the local goal
+// (its yaw bounds the heading, max_heading_error). Empty when valid.
 std::string check_transition(const msg::PlanarRegions& r, const FootholdSearchParams& p, const msg::Stance& a,
-                             const msg::Stance& b, unsigned moved);
+                             const msg::Stance& b, unsigned moved, const msg::PoseData& goal);
 
 struct Report {
   std::string error;  // empty: every constraint holds at every step
