@@ -6,6 +6,7 @@ robots:
     mpc:
       friction: 0.3           # mu of the MPC's friction cones about the surface normal (legged_control's)
       iterations: 1           # SQP iterations per MPC update (the paper, legged_control: one)
+      swing_clearance: 0.05   # m, a swing's foot bottom over the terrain between its ends (ours)
     monitor:
       # Ours: a transient fault (a knee past its rate limit on a step up, a burst of stale
       # snapshots) holds the stance; once nothing is active and the robot is settled and at rest
@@ -22,6 +23,7 @@ robots:
       # 17/30); with the paper's placement the ramp still fell (0 of 3).
       friction: 0.3
       iterations: 1
+      swing_clearance: 0.05   # m (ours, as the Go2's)
     monitor:
       resume_after: 0.5       # s (ours, as the Go2's)
       max_resumes: 5

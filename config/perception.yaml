@@ -34,6 +34,13 @@ depth_check:
   frozen_frames: 10            # bit-identical sampled pixels this many frames in a row: frozen
   stride: 7                    # every 7th pixel is sampled
 
+# The terrain under a swing (ours): the MPC lifts a swing over the highest egocan floor point near
+# the line between its ends (control.yaml mpc.swing_clearance over it).
+swing_terrain:
+  corridor: 0.06               # m, half-width around the line of foot centres (xy)
+  max_rise: 0.30               # m above the higher end; higher points are ignored (walls)
+  min_points: 3                # the height of the 3rd highest point counts (one stray pixel does not)
+
 # The steppability task (5 Hz, low priority): conditioning + the network on the newest depth frame;
 # its labels go to the egocan with that frame's pose (egocan.label_*).
 steppability:

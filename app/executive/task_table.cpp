@@ -23,7 +23,7 @@ constexpr std::array kTable{
     TaskSpec{"egocan_propagate",    5, 79, ms(1), "base_state", "egocan (motion T_move)"},
     // egocan_insert shares the 5 ms group (one thread) with propagate: both touch the egocan.
     TaskSpec{"egocan_insert",       5, 78, ms(3), "depth_frame, step_labels", "egocan, egocan_floor"},
-    TaskSpec{"mpc",                20, 60, ms(10), "base_state, control_status, goal, reference, planar_regions, safety_status", "mpc_solution"},
+    TaskSpec{"mpc",                20, 60, ms(10), "base_state, control_status, goal, reference, planar_regions, egocan_floor, safety_status", "mpc_solution"},
     TaskSpec{"torso_search",       20, 59, ms(2), "planar_regions, base_state, goal", "torso_path"},
     TaskSpec{"regions",            50, 50, ms(15), "egocan_floor", "planar_regions"},
     TaskSpec{"foothold_search",    50, 49, ms(15), "planar_regions, torso_path, base_state", "foothold_plan"},

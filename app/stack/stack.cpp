@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -37,6 +38,7 @@
 #include "perception/regions/regions.hpp"
 #include "perception/superpixels/superpixels.hpp"
 #include "perception/egocan/egocan.hpp"
+#include "perception/egocan/floor_profile.hpp"
 #include "perception/steppability/labeller.hpp"
 #include "planning/foothold_search/foothold_search.hpp"
 #include "planning/reference/reference.hpp"
@@ -248,6 +250,19 @@ struct MpcTask final : Task {
   msg::SafetyStatus safety{};
   msg::SafetyAction monitor_action = msg::SafetyAction::kNone;
   double stand_all_down = 0.0;  // s, state clock: the swings in progress when kStand came have landed
+  // The terrain under the swings: the newest egocan floor image, held for the update
+  // (perception.yaml `swing_terrain:`; without it, floor_pool stays null and swings clear their
+  // ends only).
+  struct FloorTerrain final : control::SwingTerrain {
+    const msg::EgocanFloorImage* floor = nullptr;
+    perception::FloorProfileSettings settings{};
+    double highest_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const noexcept override {
+      return floor != nullptr ? perception::highest_floor_between(*floor, a, b, settings)
+                              : -std::numeric_limits<double>::infinity();
+    }
+  } terrain;
+  FramePool<msg::EgocanFloorImage>* floor_pool = nullptr;
+  msg::EgocanFloor floor{};
   const model::RigidBodyModel& model;
   std::unique_ptr<model::ModelData> model_data;  // the trace's whole-robot CoM (with `trace` only)
   MpcTask(Channels& c, const model::RigidBodyModel& m, const robot::RobotDescription& r, const control::mpc::MpcConfig& mc,
@@ -418,7 +433,13 @@ struct MpcTask final : Task {
       operator_twist(t);
       mpc.set_command(twist);
     }
+    const bool have_floor = floor_pool != nullptr && ch.egocan_floor.read(c.read, floor) != kNoLabel &&
+                            floor_pool->retain(floor.frame);
+    terrain.floor = have_floor ? floor_pool->get(floor.frame) : nullptr;
+    mpc.set_terrain(floor_pool != nullptr ? &terrain : nullptr);
     const msg::MpcSolution& sol = mpc.step(state, gait);
+    if (have_floor) floor_pool->release(floor.frame);
+    terrain.floor = nullptr;
     if (trace != nullptr) record(c, t, sol);
     ++updates;
     cost = mpc.report().cost;
@@ -521,7 +542,7 @@ struct EgocanTasks {
   Channels& ch;
   perception::EgocanPipeline pipeline;
   FramePool<msg::DepthImage>& depth_pool;
-  FramePool<msg::EgocanFloorImage> floor_pool{4};
+  FramePool<msg::EgocanFloorImage> floor_pool{6};  // 3 kept, the one being written, regions and mpc each holding one
   PublishedFrames<msg::EgocanFloorImage> published{floor_pool};
   msg::BaseState state{};
   msg::DepthFrame frame{};
@@ -1161,6 +1182,12 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     s.egocan->propagate.e = s.egocan->insert.e = s.egocan.get();
     s.ex.bind("egocan_propagate", &s.egocan->propagate);
     s.ex.bind("egocan_insert", &s.egocan->insert);
+    if (s.mpc) {
+      if (const auto st = config::Node::load_file(cfg.perception_yaml).find("swing_terrain")) {
+        s.mpc->terrain.settings = perception::floor_profile_settings_from_yaml(*st);
+        s.mpc->floor_pool = &s.egocan->floor_pool;
+      }
+    }
     if (config::Node::load_file(cfg.perception_yaml).has("steppability")) {  // labels from the network
       s.steppability = std::make_unique<SteppabilityTask>(*s.ch, *s.depth_pool,
                                                           perception::load_steppability_settings(cfg.perception_yaml));

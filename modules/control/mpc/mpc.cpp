@@ -18,6 +18,7 @@ constexpr double kTimeEps = 1e-7;
 CentroidalMpc::CentroidalMpc(const model::RigidBodyModel& model, const robot::RobotDescription& robot,
                              const MpcConfig& cfg)
     : cfg_(cfg) {
+  held_liftoff_.fill(-std::numeric_limits<double>::infinity());
   if (!(cfg.dt > 0.0) || !(cfg.horizon >= cfg.dt)) throw std::invalid_argument("mpc: dt and horizon must be positive, horizon >= dt");
   n_ = static_cast<int>(std::lround(cfg.horizon / cfg.dt));
   if (static_cast<std::size_t>(n_) + 1 > msg::kMaxMpcKnots) {
@@ -180,8 +181,16 @@ void CentroidalMpc::plan_footholds(double t0, const GaitSchedule& gait) noexcept
         }
       }
       ph.target = ground + m.foot_radius * ph.normal;
-      ph.trajectory = SwingTrajectory(lift, ph.target, ph.touchdown - ph.liftoff, -std::numeric_limits<double>::infinity(),
-                                      cfg_.swing);
+      double terrain = -std::numeric_limits<double>::infinity();  // as a foot-centre height
+      if (terrain_ != nullptr) {
+        terrain = terrain_->highest_between(lift, ph.target) + m.foot_radius;
+        if (ph.liftoff <= t0 + kTimeEps) {  // in progress: its apex never drops
+          if (std::fabs(held_liftoff_[i] - ph.liftoff) < kTimeEps) terrain = std::max(terrain, held_terrain_[i]);
+          held_liftoff_[i] = ph.liftoff;
+          held_terrain_[i] = terrain;
+        }
+      }
+      ph.trajectory = SwingTrajectory(lift, ph.target, ph.touchdown - ph.liftoff, terrain, cfg_.swing);
       prev = ph.target;
       prev_normal = ph.normal;
       first = false;

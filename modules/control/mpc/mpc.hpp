@@ -93,6 +93,11 @@ class CentroidalMpc {
   void set_reference(const msg::ReferenceTrajectory& ref) noexcept;
   // Planar regions for the footholds (nullptr: blind). The caller keeps them alive.
   void set_regions(const msg::PlanarRegions* regions) noexcept { regions_ = regions; }
+  // The terrain between a swing's ends (nullptr: only the ends; their apex_height above the
+  // higher). The apex clears it by swing.clearance (foot bottom); a swing in progress keeps the
+  // highest terrain it was given, so its apex never drops under the foot. The caller keeps it
+  // alive through step().
+  void set_terrain(const SwingTerrain* terrain) noexcept { terrain_ = terrain; }
 
   // One MPC update from the state at state.t_sample with the gait schedule (same clock, s).
   // The solution's x and u use the layout of ocp.hpp; knot k is at t_sample + k dt.
@@ -138,6 +143,10 @@ class CentroidalMpc {
   bool reference_mode_ = false;
   msg::TwistCommand cmd_{};
   const msg::PlanarRegions* regions_ = nullptr;
+  const SwingTerrain* terrain_ = nullptr;
+  // Per leg, the swing in progress (its lift-off time) and the highest terrain given for it.
+  std::array<double, kLegs> held_liftoff_{};
+  std::array<double, kLegs> held_terrain_{};
   std::array<SwingPlan, kLegs> plan_{};
   // Half-spaces of each planned touchdown's region (plan_[leg].phase[j]).
   std::array<std::array<std::array<Eigen::Vector4d, kMaxHalfspaces>, SwingPlan::kMax>, kLegs> td_halfspace_{};

@@ -40,6 +40,15 @@ class SwingTrajectory {
   double T_ = 1.0, apex_ = 0.0, ta_ = 0.5, vd_ = 0.0;
 };
 
+// The terrain a swing passes over, from perception (the stack gives the egocan floor's): the
+// highest terrain point (world z) under the foot's way from lift-off a to touchdown b (foot
+// centres, world), or -infinity when unknown. Allocation-free; called per planned swing.
+class SwingTerrain {
+ public:
+  virtual ~SwingTerrain() = default;
+  virtual double highest_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const noexcept = 0;
+};
+
 // Quintic s(u) on [0, 1] from 0 to 1 with zero first and second derivatives at both ends:
 // value, first and second derivative with respect to u.
 void quintic_blend(double u, double& s, double& ds, double& dds) noexcept;

@@ -16,3 +16,7 @@ quadpips_test(NAME control_mpc_config_test
   SOURCES mpc_config_test.cpp
   DEPS quadpips_control_mpc
   LABELS mpc)
+quadpips_test(NAME control_mpc_swing_terrain_test
+  SOURCES mpc_swing_terrain_test.cpp
+  DEPS quadpips_control_mpc
+  LABELS mpc)

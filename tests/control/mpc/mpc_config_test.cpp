@@ -35,6 +35,8 @@ TEST(MpcConfigFile, ReadsBothRobotsAsConfigured) {
   const MpcConfig anymal = load_mpc_config(file, "anymal_c");
   EXPECT_DOUBLE_EQ(anymal.weights.friction, 0.3);
   EXPECT_EQ(anymal.iterations, 1);
+  EXPECT_DOUBLE_EQ(anymal.swing.clearance, 0.05);
+  EXPECT_DOUBLE_EQ(go2.swing.clearance, 0.05);
   // What the file does not set keeps the defaults.
   EXPECT_DOUBLE_EQ(anymal.dt, MpcConfig{}.dt);
   EXPECT_DOUBLE_EQ(anymal.weights.Q[8], MpcConfig{}.weights.Q[8]);
@@ -49,6 +51,8 @@ TEST(MpcConfigFile, BadFilesNameTheKey) {
   EXPECT_NE(out_of_range.find("robots.anymal_c.mpc.friction"), std::string::npos) << out_of_range;
   const std::string unknown = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n      iterations: 1\n      gain: 2\n");
   EXPECT_NE(unknown.find("gain"), std::string::npos) << unknown;
+  const std::string clearance = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n      iterations: 1\n      swing_clearance: -0.1\n");
+  EXPECT_NE(clearance.find("robots.anymal_c.mpc.swing_clearance"), std::string::npos) << clearance;
   const std::string missing = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n");
   EXPECT_NE(missing.find("iterations"), std::string::npos) << missing;
 }

@@ -1,7 +1,7 @@
 # Legged egocan: geometry, propagation, flags, config, allocations; retention on a simulated walk;
 # asynchronous labels (persistence, labels of an older frame applied after the robot moved).
 quadpips_test(NAME perception_egocan_test
-  SOURCES egocan_test.cpp egocan_walk_test.cpp egocan_labels_test.cpp
+  SOURCES egocan_test.cpp egocan_walk_test.cpp egocan_labels_test.cpp floor_profile_test.cpp
   DEPS quadpips_perception_egocan quadpips_test_depth_scene quadpips_robot
   LABELS egocan)
 
