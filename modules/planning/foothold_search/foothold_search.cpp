@@ -336,10 +336,8 @@ struct FootholdSearch::Impl {
            std::abs(x.dot(lf - lh) - p.stance.length) < l_lim && std::abs(x.dot(rf - rh) - p.stance.length) < l_lim;
   }
 
-  // Heading change between two nominal torsos: of their x axes' horizontal directions (rad).
-  static double heading_change(const Vec3& x, const Vec3& prev_x) {
-    return math::wrap_angle(std::atan2(x.y(), x.x()) - std::atan2(prev_x.y(), prev_x.x()));
-  }
+  // Heading of a nominal torso: its x axis's horizontal direction (rad).
+  static double heading_of(const Vec3& x) { return std::atan2(x.y(), x.x()); }
 
   // The edge weight's terms beyond the torso distance (stance_cost, yaw_cost: the header).
   double shape_cost(const std::array<std::uint16_t, kLegs>& f, const Vec3& t, const Vec3& x, const Vec3& z,
@@ -368,7 +366,7 @@ struct FootholdSearch::Impl {
         c += p.sync_cost * std::hypot(d.x(), d.y());
       }
     }
-    if (p.yaw_cost > 0.0) c += p.yaw_cost * std::abs(heading_change(x, prev_x));
+    if (p.yaw_cost > 0.0) c += p.yaw_cost * std::abs(math::wrap_angle(heading_of(x) - heading_of(prev_x)));
     return c;
   }
 
@@ -413,8 +411,8 @@ struct FootholdSearch::Impl {
       return;
     }
     if (p.max_heading_error > 0.0) {  // heading: within the bound of q_LG's yaw, or turning toward it
-      const double e = std::abs(math::wrap_angle(std::atan2(x.y(), x.x()) - goal_yaw));
-      if (e > p.max_heading_error && e > std::abs(math::wrap_angle(std::atan2(u.x_axis.y(), u.x_axis.x()) - goal_yaw))) {
+      const double e = std::abs(math::wrap_angle(heading_of(x) - goal_yaw));
+      if (e > p.max_heading_error && e > std::abs(math::wrap_angle(heading_of(u.x_axis) - goal_yaw))) {
         ++stats.rejected_heading;
         return;
       }
@@ -636,11 +634,8 @@ struct FootholdSearch::Impl {
 
     // Start family.
     goal = to_vec(req.local_goal.translation);
-    {
-      const msg::Quatd& q = req.local_goal.rotation;
-      const Vec3 gx = math::Quat(q[0], q[1], q[2], q[3]).normalized() * Vec3::UnitX();
-      goal_yaw = std::atan2(gx.y(), gx.x());
-    }
+    const msg::Quatd& gq = req.local_goal.rotation;
+    goal_yaw = math::yaw_of(math::Quat(gq[0], gq[1], gq[2], gq[3]).normalized());
     tolerance = req.final_goal && p.final_goal_tolerance > 0.0 ? p.final_goal_tolerance : p.goal_tolerance;
     ++gen;
     if (gen == 0) {
