@@ -1403,7 +1403,7 @@ StackReport Stack::report() const {
     const planning::FootholdSearchStats& fs = s.footholds->search.stats();
     o << "  last plan: " << planning::describe(fs.outcome) << "; " << fs.expansions << " expansions, " << fs.candidates
       << " candidate stances; rejected: swing distance " << fs.rejected_swing_distance << ", reach " << fs.rejected_reach
-      << ", stability " << fs.rejected_stability << ", heading " << fs.rejected_heading << ", clearance " << fs.rejected_clearance << ", kinematics "
+      << ", stability " << fs.rejected_stability << ", heading " << fs.rejected_heading << ", support " << fs.rejected_support << ", clearance " << fs.rejected_clearance << ", kinematics "
       << fs.rejected_kinematics << "; start feet on regions " << fs.start_on_regions << " of 4\n";
   }
 #ifdef QUADPIPS_HAVE_LOG

@@ -196,8 +196,9 @@ FootholdSearchParams FootholdSearchParams::from_config(const config::Node& root,
   p.nominal_torso_height = r.get_double("nominal_torso_height", 0.05, 2.0);
   p.hip = r.get_array<2>("hip", 0.0, 2.0);
   const config::Node rf = r.at("foothold_search");
-  rf.expect_only({"max_swing_distance", "stance", "reachability"});
+  rf.expect_only({"max_swing_distance", "max_support_offset", "stance", "reachability"});
   p.max_swing_distance = rf.get_double("max_swing_distance", 0.01, 3.0);
+  p.max_support_offset = rf.get_double_or("max_support_offset", 0.0, 0.0, 1.0);
   const config::Node st = rf.at("stance");
   st.expect_only({"ideal_width", "ideal_length", "max_width_error", "max_length_error"});
   p.stance.width = st.get_double("ideal_width", 0.01, 3.0);
@@ -374,6 +375,22 @@ struct FootholdSearch::Impl {
     return h_scale * std::max(0.0, goal_distance - tolerance);
   }
 
+  // Two swing feet: the larger horizontal distance of the torsos before (u's) and after (t) from
+  // the line through the two stance feet (max_support_offset); 0 for any other swing set.
+  double support_offset(const ContactModeFamily& u, const std::array<std::uint16_t, kLegs>& f, const Vec3& t) const {
+    std::size_t support[kLegs] = {};
+    std::size_t n = 0;
+    for (std::size_t leg = 0; leg < kLegs; ++leg) {
+      if (f[leg] == u.foot[leg]) support[n++] = leg;
+    }
+    if (n != 2) return 0.0;
+    const Vec3 a = point[f[support[0]]], b = point[f[support[1]]];
+    const double dx = b.x() - a.x(), dy = b.y() - a.y(), len = std::hypot(dx, dy);
+    if (len < 1e-6) return std::max(std::hypot(u.torso.x() - a.x(), u.torso.y() - a.y()), std::hypot(t.x() - a.x(), t.y() - a.y()));
+    const auto offset = [&](const Vec3& q) { return std::abs(dx * (q.y() - a.y()) - dy * (q.x() - a.x())) / len; };
+    return std::max(offset(u.torso), offset(t));
+  }
+
   // The kinematic check (StanceFeasibility) of a stored stance, done lazily when A* pops it:
   // thousands of stances are offered per plan, a few dozen are expanded.
   bool kinematically_feasible(const ContactModeFamily& v) const {
@@ -416,6 +433,10 @@ struct FootholdSearch::Impl {
         ++stats.rejected_heading;
         return;
       }
+    }
+    if (p.max_support_offset > 0.0 && support_offset(u, f, t) > p.max_support_offset) {
+      ++stats.rejected_support;
+      return;
     }
     if (p.reach_at_touchdown) {  // reachability of each swing foot from the new stance's torso
       const Vec3 y = z.cross(x);

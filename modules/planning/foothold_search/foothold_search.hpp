@@ -21,6 +21,8 @@
 //   swing distance    ||p_liftoff - p_touchdown|| <= d_max_swing;
 //   heading           (ours) the new stance's nominal torso heading within max_heading_error of
 //                     q_LG's yaw, or nearer to it than the stance before's;
+//   support line      (ours) with two feet swinging, the nominal torsos before and after lie
+//                     within max_support_offset of the line through the two stance feet;
 //   clearance         the touchdown region's pose lies min_clearance inside its boundary (ours:
 //                     the swing TO's margin, so the TO never refuses a foothold for it);
 //   kinematics        where a StanceFeasibility is set (ours): the swing TO's own IK reaches the
@@ -134,6 +136,12 @@ struct FootholdSearchParams {
   // Ours: metres per metre of the difference between two swing feet's steps (xy): a diagonal pair
   // that steps alike (a straight trot) costs nothing, one foot racing ahead of its partner does.
   double sync_cost = 0.0;
+  // Ours: with two feet swinging, both nominal torsos of the transition (before and after) lie
+  // within this of the line through the two stance feet (m, horizontal; 0: any). The CoM starts
+  // and ends the swing that far off its support line, and the further off, the faster it has to
+  // move across toward it, and the more a small error then grows (an inverted pendulum about the
+  // line).
+  double max_support_offset = 0.0;
   // Ours: a new stance's nominal torso heading lies within this of q_LG's yaw (rad; 0: any), or
   // turns toward it. The stability test measures widths and lengths in the stance's own frame, so
   // a stance skewed into a parallelogram (the feet of a pair half a body length apart along the
@@ -191,6 +199,7 @@ struct FootholdSearchStats {
   std::uint64_t rejected_reach = 0;           // outside the superquadric
   std::uint64_t rejected_stability = 0;       // full stance outside the ideal stance's errors
   std::uint64_t rejected_heading = 0;         // nominal torso heading off q_LG's by more than max_heading_error
+  std::uint64_t rejected_support = 0;         // a torso off the diagonal support line by more than max_support_offset
   std::uint64_t rejected_clearance = 0;       // touchdown region too small for the margin
   std::uint64_t rejected_kinematics = 0;      // no torso pose reaches the stance (StanceFeasibility)
   std::uint32_t start_on_regions = 0;         // start feet on a region (of 4)

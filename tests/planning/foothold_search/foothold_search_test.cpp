@@ -265,6 +265,39 @@ TEST(FootholdSearch, TouchdownReachCostEqualsExhaustiveSearch) {
   EXPECT_GE(compared, 5);
 }
 
+// max_support_offset against the same exhaustive oracle (the checker's own rule).
+TEST(FootholdSearch, SupportLineRuleEqualsExhaustiveSearch) {
+  int compared = 0, rejected = 0;
+  for (std::uint32_t seed = 0; seed < 30; ++seed) {
+    FootholdSearchParams p = go2();
+    p.max_support_offset = 0.03;
+    p.goal_tolerance = 0.04;
+    p.heuristic_weight = 1.0;
+    p.max_time_ms = 0;
+    p.max_expansions = 1000000;
+    p.acyclic = seed % 2 == 1;  // single-foot swings too: the rule passes them
+    SmallInstance inst = small_instance(seed, 0.0);
+    check::Torso t0;
+    ASSERT_TRUE(check::nominal_torso(*inst.regions, inst.req.start, p, t0));
+    inst.req.local_goal.translation[2] = t0.p.z();
+    FootholdSearch search(p);
+    msg::FootholdPlan plan;
+    search.plan(*inst.regions, inst.req, plan);
+    ASSERT_EQ(check::check_plan(*inst.regions, p, inst.req, plan).error, "") << "seed " << seed;
+    rejected += search.stats().rejected_support > 0 ? 1 : 0;
+    const check::OracleResult o = check::exhaustive(*inst.regions, p, inst.req, 4);
+    if (plan.status == msg::PlanStatus::kReachedGoal && plan.count <= 5) {
+      ASSERT_TRUE(std::isfinite(o.cost)) << "seed " << seed;
+      EXPECT_NEAR(search.stats().plan_cost, o.cost, 1e-9) << "seed " << seed;
+      ++compared;
+    } else if (plan.status != msg::PlanStatus::kReachedGoal) {
+      EXPECT_FALSE(std::isfinite(o.cost)) << "seed " << seed << ": the oracle found a plan A* did not";
+    }
+  }
+  EXPECT_GE(compared, 5);
+  EXPECT_GE(rejected, 5);
+}
+
 // Two columns of stones at 0.22 m pitch (about half the Go2's body length, the ramped stepping
 // stones world's): with lift-off reach the torso sits midway between rows two apart and no foot
 // can move (front: 0.44 m ahead of the 0.425 m reach; hind: at the torso, not behind it); with
@@ -582,6 +615,49 @@ TEST(FootholdSearch, HeadingStaysWithinItsBoundOfTheLocalGoalsYaw) {
               worst[1]);
   EXPECT_GT(worst[0], 0.05);
   EXPECT_LE(worst[1], 0.05 + 1e-9);
+}
+
+// The largest distance of a torso from its stance feet's line over a plan's two-foot swings.
+double worst_support_offset(const msg::PlanarRegions& regions, const FootholdSearchParams& p, const msg::FootholdPlan& plan) {
+  double worst = 0.0;
+  for (std::uint32_t k = 1; k < plan.count; ++k) {
+    const msg::Stance& a = plan.stances[k - 1];
+    const msg::Stance& b = plan.stances[k];
+    unsigned moved = 0;
+    for (std::size_t leg = 0; leg < 4; ++leg) {
+      if (a.region[leg] != b.region[leg]) moved |= 1u << leg;
+    }
+    check::Torso ta, tb;
+    EXPECT_TRUE(check::nominal_torso(regions, a, p, ta));
+    EXPECT_TRUE(check::nominal_torso(regions, b, p, tb));
+    worst = std::max({worst, check::support_offset(a, moved, ta.p), check::support_offset(a, moved, tb.p)});
+  }
+  return worst;
+}
+
+// max_support_offset: in each two-foot swing both nominal torsos lie within the bound of the line
+// through the two stance feet (the plan checker applies the rule independently).
+TEST(FootholdSearch, TorsosOfADiagonalSwingStayNearTheStanceFeetsLine) {
+  constexpr double kBound = 0.015;
+  double worst[2] = {0.0, 0.0};
+  for (const bool bounded : {false, true}) {
+    Flat f;
+    f.p.max_support_offset = bounded ? kBound : 0.0;
+    f.p.max_expansions = 50000;
+    FootholdSearch s(f.p);
+    msg::FootholdPlan plan;
+    s.plan(f.sc->regions, f.req, plan);
+    ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
+    EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");
+    worst[bounded] = worst_support_offset(f.sc->regions, f.p, plan);
+    if (bounded) {
+      EXPECT_GT(s.stats().rejected_support, 0u);
+    }
+  }
+  std::printf("largest torso offset from a diagonal support line: %.3f m unbounded, %.3f m bounded at %.3f\n", worst[0],
+              worst[1], kBound);
+  EXPECT_GT(worst[0], kBound);
+  EXPECT_LE(worst[1], kBound + 1e-9);
 }
 
 TEST(FootholdSearch, StepUsesTheBaseStateAndTheTorsoPath) {

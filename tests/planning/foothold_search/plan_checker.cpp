@@ -139,9 +139,6 @@ std::vector<unsigned> gait_sets(Gait gait, bool acyclic) {
 
 namespace {
 
-// The checks of one transition; nullptr when valid, else the reason (detail, when given, gets
-// the numbers). Kept allocation-free on the valid and the plain-rejection paths: the oracle
-// calls it for every candidate.
 // The heading of a torso's x axis against a goal pose's x axis (rad, in [0, pi]).
 double heading_error(const Torso& t, const msg::PoseData& goal) {
   const Eigen::Quaterniond q(goal.rotation[0], goal.rotation[1], goal.rotation[2], goal.rotation[3]);
@@ -150,6 +147,27 @@ double heading_error(const Torso& t, const msg::PoseData& goal) {
   return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
 }
 
+}  // namespace
+
+double support_offset(const msg::Stance& a, unsigned moved, const Eigen::Vector3d& torso) {
+  std::size_t stance[4] = {};
+  std::size_t n = 0;
+  for (std::size_t leg = 0; leg < 4; ++leg) {
+    if (!(moved & (1u << leg))) stance[n++] = leg;
+  }
+  if (n != 2) return 0.0;
+  const Eigen::Vector2d p0 = v3(a.foot[stance[0]]).head<2>(), p1 = v3(a.foot[stance[1]]).head<2>();
+  const Eigen::Vector2d q = torso.head<2>() - p0;
+  if ((p1 - p0).norm() < 1e-9) return q.norm();
+  const Eigen::Vector2d d = (p1 - p0).normalized();
+  return (q - q.dot(d) * d).norm();
+}
+
+namespace {
+
+// The checks of one transition; nullptr when valid, else the reason (detail, when given, gets
+// the numbers). Kept allocation-free on the valid and the plain-rejection paths: the oracle
+// calls it for every candidate.
 const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchParams& p, const msg::Stance& a,
                              const msg::Stance& b, unsigned moved, const msg::PoseData& goal, std::string* detail) {
   if (moved == 0) return "no foot moved";
@@ -196,6 +214,10 @@ const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchPa
   }
   if (!tb_ok) return "degenerate stance after the transition";
   if (!stable(p, b, tb)) return "the stance after the transition violates the stance-stability bounds";
+  if (p.max_support_offset > 0.0 &&
+      std::max(support_offset(a, moved, ta.p), support_offset(a, moved, tb.p)) > p.max_support_offset + kTol) {
+    return "a torso of a two-foot swing lies off the stance feet's line by more than max_support_offset";
+  }
   if (p.max_heading_error > 0.0) {
     const double eb = heading_error(tb, goal);
     if (eb > p.max_heading_error + kTol && eb > heading_error(ta, goal) + kTol) {
