@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -234,66 +235,60 @@ TEST(FootholdSearch, CostEqualsExhaustiveSearchOnSmallInstances) {
   EXPECT_GE(long_plans, 3);
 }
 
-// reach_frame: touchdown (reach from the new stance's torso) against the same exhaustive oracle.
-TEST(FootholdSearch, TouchdownReachCostEqualsExhaustiveSearch) {
+// A* (weight 1, unbounded) against the exhaustive oracle on `seeds` small instances, with the
+// parameters changed by `set` per seed: the plan is valid, and its cost the oracle's optimum
+// wherever the oracle's depth covers it. Returns the plans compared; `rejected_support` counts
+// the searches whose support-line rule rejected a stance.
+int compare_with_oracle(std::uint32_t seeds, const std::function<void(FootholdSearchParams&, std::uint32_t)>& set,
+                        int* rejected_support = nullptr) {
   int compared = 0;
-  for (std::uint32_t seed = 0; seed < 15; ++seed) {
+  for (std::uint32_t seed = 0; seed < seeds; ++seed) {
     FootholdSearchParams p = go2();
-    p.reach_at_touchdown = true;
     p.goal_tolerance = 0.04;
     p.heuristic_weight = 1.0;
     p.max_time_ms = 0;
     p.max_expansions = 1000000;
-    p.gait = seed % 2 == 1 ? Gait::kStaticWalk : Gait::kStandingTrot;
+    set(p, seed);
     SmallInstance inst = small_instance(seed, 0.0);
     check::Torso t0;
-    ASSERT_TRUE(check::nominal_torso(*inst.regions, inst.req.start, p, t0));
+    EXPECT_TRUE(check::nominal_torso(*inst.regions, inst.req.start, p, t0));
     inst.req.local_goal.translation[2] = t0.p.z();
     FootholdSearch search(p);
     msg::FootholdPlan plan;
     search.plan(*inst.regions, inst.req, plan);
-    ASSERT_EQ(check::check_plan(*inst.regions, p, inst.req, plan).error, "") << "seed " << seed;
+    EXPECT_EQ(check::check_plan(*inst.regions, p, inst.req, plan).error, "") << "seed " << seed;
+    if (rejected_support != nullptr && search.stats().rejected_support > 0) ++*rejected_support;
     const check::OracleResult o = check::exhaustive(*inst.regions, p, inst.req, 4);
     if (plan.status == msg::PlanStatus::kReachedGoal && plan.count <= 5) {
-      ASSERT_TRUE(std::isfinite(o.cost)) << "seed " << seed;
+      EXPECT_TRUE(std::isfinite(o.cost)) << "seed " << seed;
       EXPECT_NEAR(search.stats().plan_cost, o.cost, 1e-9) << "seed " << seed;
       ++compared;
     } else if (plan.status != msg::PlanStatus::kReachedGoal) {
       EXPECT_FALSE(std::isfinite(o.cost)) << "seed " << seed << ": the oracle found a plan A* did not";
     }
   }
+  return compared;
+}
+
+// reach_frame: touchdown (reach from the new stance's torso) against the same exhaustive oracle.
+TEST(FootholdSearch, TouchdownReachCostEqualsExhaustiveSearch) {
+  const int compared = compare_with_oracle(15, [](FootholdSearchParams& p, std::uint32_t seed) {
+    p.reach_at_touchdown = true;
+    p.gait = seed % 2 == 1 ? Gait::kStaticWalk : Gait::kStandingTrot;
+  });
   EXPECT_GE(compared, 5);
 }
 
 // max_support_offset against the same exhaustive oracle (the checker's own rule).
 TEST(FootholdSearch, SupportLineRuleEqualsExhaustiveSearch) {
-  int compared = 0, rejected = 0;
-  for (std::uint32_t seed = 0; seed < 30; ++seed) {
-    FootholdSearchParams p = go2();
-    p.max_support_offset = 0.03;
-    p.goal_tolerance = 0.04;
-    p.heuristic_weight = 1.0;
-    p.max_time_ms = 0;
-    p.max_expansions = 1000000;
-    p.acyclic = seed % 2 == 1;  // single-foot swings too: the rule passes them
-    SmallInstance inst = small_instance(seed, 0.0);
-    check::Torso t0;
-    ASSERT_TRUE(check::nominal_torso(*inst.regions, inst.req.start, p, t0));
-    inst.req.local_goal.translation[2] = t0.p.z();
-    FootholdSearch search(p);
-    msg::FootholdPlan plan;
-    search.plan(*inst.regions, inst.req, plan);
-    ASSERT_EQ(check::check_plan(*inst.regions, p, inst.req, plan).error, "") << "seed " << seed;
-    rejected += search.stats().rejected_support > 0 ? 1 : 0;
-    const check::OracleResult o = check::exhaustive(*inst.regions, p, inst.req, 4);
-    if (plan.status == msg::PlanStatus::kReachedGoal && plan.count <= 5) {
-      ASSERT_TRUE(std::isfinite(o.cost)) << "seed " << seed;
-      EXPECT_NEAR(search.stats().plan_cost, o.cost, 1e-9) << "seed " << seed;
-      ++compared;
-    } else if (plan.status != msg::PlanStatus::kReachedGoal) {
-      EXPECT_FALSE(std::isfinite(o.cost)) << "seed " << seed << ": the oracle found a plan A* did not";
-    }
-  }
+  int rejected = 0;
+  const int compared = compare_with_oracle(
+      30,
+      [](FootholdSearchParams& p, std::uint32_t seed) {
+        p.max_support_offset = 0.03;
+        p.acyclic = seed % 2 == 1;  // single-foot swings too: the rule passes them
+      },
+      &rejected);
   EXPECT_GE(compared, 5);
   EXPECT_GE(rejected, 5);
 }
@@ -586,6 +581,14 @@ TEST(FootholdSearch, StanceAndYawCostsKeepTheStanceNearTheIdealOne) {
   EXPECT_LE(yaw_ours, 0.15);
 }
 
+// Plans on the flat scene with f's parameters: the plan reaches the local goal and the checker
+// accepts it.
+void plan_checked(const Flat& f, FootholdSearch& s, msg::FootholdPlan& plan) {
+  s.plan(f.sc->regions, f.req, plan);
+  ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
+  EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");
+}
+
 // max_heading_error: every stance's nominal heading within the bound of the local goal's yaw (0
 // here, as the start's). With the paper's edge weight (no stance, yaw or sync cost) the plan on
 // the tiles wanders 0.14 rad (the test above); bounded at 0.05 rad it may not, and the checker
@@ -599,9 +602,8 @@ TEST(FootholdSearch, HeadingStaysWithinItsBoundOfTheLocalGoalsYaw) {
     f.p.max_expansions = 50000;
     FootholdSearch s(f.p);
     msg::FootholdPlan plan;
-    s.plan(f.sc->regions, f.req, plan);
-    ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
-    EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");
+    plan_checked(f, s, plan);
+    ASSERT_FALSE(HasFatalFailure());
     for (std::uint32_t k = 0; k < plan.count; ++k) {
       check::Torso t;
       ASSERT_TRUE(check::nominal_torso(f.sc->regions, plan.stances[k], f.p, t));
@@ -646,9 +648,8 @@ TEST(FootholdSearch, TorsosOfADiagonalSwingStayNearTheStanceFeetsLine) {
     f.p.max_expansions = 50000;
     FootholdSearch s(f.p);
     msg::FootholdPlan plan;
-    s.plan(f.sc->regions, f.req, plan);
-    ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
-    EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");
+    plan_checked(f, s, plan);
+    ASSERT_FALSE(HasFatalFailure());
     worst[bounded] = worst_support_offset(f.sc->regions, f.p, plan);
     if (bounded) {
       EXPECT_GT(s.stats().rejected_support, 0u);
