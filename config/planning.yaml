@@ -77,10 +77,10 @@ robots:
       local_search_radius: 2.0  # m (ours)
     foothold_search:
       max_swing_distance: 0.35  # m (ours: scaled from the Go2's 0.25 with leg length)
-      # Ours, off: both torsos of a diagonal swing within this of the stance feet's line. At 0.08
-      # the ramp crossed 7 of 7 trials, but the stones and the winding beam walked slower and lost
-      # as many: 17/30 either way, and sparse stones seed 1 timed out at 91 % (docs/benchmark.md).
-      max_support_offset: 0.0   # m; 0 = any (the paper)
+      # Ours: both torsos of a diagonal swing within this of the stance feet's line (the paper:
+      # any). Over seeds 1-6, 35/60 against 30/60 without it, the ramp 6/6 against 1/6; the
+      # ramped stones lose 2 (docs/benchmark.md, 2026-12-24, third session).
+      max_support_offset: 0.08  # m; 0 = any (the paper)
       stance:
         # The nominal stance of robots/anymal_c.yaml (HAA 0, HFE +-0.52, KFE -+0.8): feet at
         # x +-0.396, y +-0.301 from the base, so width 0.60 and length 0.79 (the paper: the ideal

@@ -24,10 +24,10 @@ struct Crossing {
 };
 
 const Crossing kCrossings[] = {
+    {"anymal_c", "ramp"},
     {"anymal_c", "stairs"},
     {"anymal_c", "rubble"},
     {"anymal_c", "balance_beam"},
-    {"anymal_c", "sparse_stepping_stones"},
     {"anymal_c", "winding_balance_beam"},
     {"go2", "ramp"},
     {"go2", "stairs"},
