@@ -77,9 +77,9 @@ robots:
       local_search_radius: 2.0  # m (ours)
     foothold_search:
       max_swing_distance: 0.35  # m (ours: scaled from the Go2's 0.25 with leg length)
-      # Ours: both torsos of a diagonal swing within this of the stance feet's line (the paper:
-      # any). Over seeds 1-6, 35/60 against 30/60 without it, the ramp 6/6 against 1/6; the
-      # ramped stones lose 2 (docs/benchmark.md, 2026-12-24, third session).
+      # Ours (the paper: any): both torsos of a diagonal swing within this of the stance feet's
+      # line, so that the CoM's pendulum about that line starts near it; without it the ramp
+      # tipped ANYmal C off its diagonals (docs/benchmark.md, third session of 2026-12-24).
       max_support_offset: 0.08  # m; 0 = any (the paper)
       stance:
         # The nominal stance of robots/anymal_c.yaml (HAA 0, HFE +-0.52, KFE -+0.8): feet at
