@@ -34,11 +34,12 @@ double pose_clearance(const msg::PlanarRegion& g);
 // The gait's swing sets as leg masks (bit i = leg i), in cycle order; acyclic: the allowed sets.
 std::vector<unsigned> gait_sets(Gait gait, bool acyclic);
 
-// Checks one transition a -> b (b's moved feet given by `moved`, a leg mask) toward the local goal
-// (its yaw bounds the heading, max_heading_error). Empty when valid.
 // Horizontal distance of a torso position from the line through the feet of `a` that are not in
 // `moved` (bit per leg), when exactly two are; 0 for any other swing set.
 double support_offset(const msg::Stance& a, unsigned moved, const Eigen::Vector3d& torso);
+
+// Checks one transition a -> b (b's moved feet given by `moved`, a leg mask) toward the local goal
+// (its yaw bounds the heading, max_heading_error). Empty when valid.
 std::string check_transition(const msg::PlanarRegions& r, const FootholdSearchParams& p, const msg::Stance& a,
                              const msg::Stance& b, unsigned moved, const msg::PoseData& goal);
 
