@@ -359,11 +359,16 @@ struct MpcTask final : Task {
       smp.reference_vcom = {xr(0), xr(1), xr(2)};
       planning::reference::reference_state(*reference, t + kLookahead, xr);
       smp.reference_ahead = {xr(6), xr(7), xr(8)};
+      planning::swing_to::StateVector x0, x1;
+      planning::reference::reference_state(*reference, t - 0.5 * kRateStep, x0);
+      planning::reference::reference_state(*reference, t + 0.5 * kRateStep, x1);
+      for (std::size_t j = 0; j < msg::kJoints; ++j) smp.reference_dq[j] = (x1(control::mpc::kIdxJoints + static_cast<int>(j)) - x0(control::mpc::kIdxJoints + static_cast<int>(j))) / kRateStep;
     }
     if (sol.count > 0) {
       const auto k = std::min<std::size_t>(sol.count - 1, static_cast<std::size_t>(std::lround(kLookahead / sol.dt)));
       smp.plan_ahead = {sol.x[k][control::mpc::kIdxPos], sol.x[k][control::mpc::kIdxPos + 1], sol.x[k][control::mpc::kIdxPos + 2]};
       for (std::size_t leg = 0; leg < 4; ++leg) smp.force_z[leg] = sol.u[0][control::mpc::kIdxForce + 3 * leg + 2];
+      for (std::size_t j = 0; j < msg::kJoints; ++j) smp.mpc_dq[j] = sol.u[0][control::mpc::kIdxJointVel + j];
     }
     support(mpc.measured_state(), smp.com, smp.feet);
     model::ConfigVector q;
@@ -373,7 +378,10 @@ struct MpcTask final : Task {
     smp.com_full = {model_data->com.x(), model_data->com.y(), model_data->com.z()};
     smp.contact = sol.contact[0];
     if (ch.snapshot.read(c.read, snapshot) != kNoLabel) {
-      for (std::size_t j = 0; j < msg::kJoints; ++j) smp.tau[j] = snapshot.tau[j];
+      for (std::size_t j = 0; j < msg::kJoints; ++j) {
+        smp.tau[j] = snapshot.tau[j];
+        smp.dq[j] = snapshot.dq[j];
+      }
     }
     smp.violation = mpc.report().violation;
     smp.step = mpc.report().step;

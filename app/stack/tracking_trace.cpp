@@ -23,6 +23,9 @@ void TrackingTrace::write_csv(const std::string& path) const {
   std::fprintf(f, ",com_full_x,com_full_y,com_full_z,ref_com_x,ref_com_y,ref_com_z,ref_vcom_x,ref_vcom_y,ref_vcom_z,step");
   for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",ref_foot_%s_x,ref_foot_%s_y,ref_foot_%s_z", leg, leg, leg);
   for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",tau_%s_haa,tau_%s_hfe,tau_%s_kfe", leg, leg, leg);
+  for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",dq_%s_haa,dq_%s_hfe,dq_%s_kfe", leg, leg, leg);
+  for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",mpc_dq_%s_haa,mpc_dq_%s_hfe,mpc_dq_%s_kfe", leg, leg, leg);
+  for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",ref_dq_%s_haa,ref_dq_%s_hfe,ref_dq_%s_kfe", leg, leg, leg);
   std::fprintf(f, "\n");
   for (std::size_t i = 0; i < size_; ++i) {
     const TrackingSample& s = samples_[i];
@@ -39,6 +42,9 @@ void TrackingTrace::write_csv(const std::string& path) const {
     std::fprintf(f, ",%.4f,%.4f,%.4f,%.4g", s.reference_vcom[0], s.reference_vcom[1], s.reference_vcom[2], s.step);
     for (const auto& p : s.reference_feet) std::fprintf(f, ",%.4f,%.4f,%.4f", p[0], p[1], p[2]);
     for (const double t : s.tau) std::fprintf(f, ",%.2f", t);
+    for (const double v : s.dq) std::fprintf(f, ",%.3f", v);
+    for (const double v : s.mpc_dq) std::fprintf(f, ",%.3f", v);
+    for (const double v : s.reference_dq) std::fprintf(f, ",%.3f", v);
     std::fprintf(f, "\n");
   }
   const bool failed = std::ferror(f) != 0;

@@ -41,9 +41,15 @@ struct TrackingSample {
   // The joint torques the newest snapshot measured (N m, legs LF RF LH RH, hip abduction, hip
   // flexion, knee): a stance leg at its effort limit cannot give the force the MPC planned.
   std::array<double, 12> tau{};
+  // The joint rates the newest snapshot measured, the MPC's first-knot joint-velocity input and
+  // the reference's (rad/s, the same order): which one a joint-velocity trigger follows.
+  std::array<double, 12> dq{};
+  std::array<double, 12> mpc_dq{};
+  std::array<double, 12> reference_dq{};  // the reference's joint rates at t (central difference)
 };
 
 inline constexpr double kLookahead = 0.1;  // s
+inline constexpr double kRateStep = 0.004;  // s, the central difference of the reference's joint rates
 
 class TrackingTrace {
  public:

@@ -65,6 +65,9 @@ TEST(TrackingTrace, CsvHasTheTrackingError) {
   s.reference_feet[3] = {0.75, -0.4, 0.03};
   s.reference_vcom = {0.3, 0.0, -0.05};
   s.step = 0.5;
+  s.dq[5] = -9.3;         // RF knee
+  s.mpc_dq[5] = -14.125;
+  s.reference_dq[11] = 6.0;  // RH knee
   trace.record(s);
   trace.record(sample(0.02, false));
   const std::string path = ::testing::TempDir() + "trace_test.csv";
@@ -95,6 +98,10 @@ TEST(TrackingTrace, CsvHasTheTrackingError) {
   EXPECT_EQ(row["ref_foot_rh_y"], "-0.4000");
   EXPECT_EQ(row["ref_vcom_x"], "0.3000");
   EXPECT_EQ(row["step"], "0.5");
+  EXPECT_EQ(row["dq_rf_kfe"], "-9.300");
+  EXPECT_EQ(row["mpc_dq_rf_kfe"], "-14.125");
+  EXPECT_EQ(row["ref_dq_rh_kfe"], "6.000");
+  EXPECT_EQ(row["dq_lf_haa"], "0.000");
 }
 
 TEST(TrackingTrace, UnwritableFileIsNamed) {
