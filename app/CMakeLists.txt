@@ -12,7 +12,7 @@ target_include_directories(quadpips_stack_config PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(quadpips_stack_config PUBLIC quadpips_common quadpips_hal_fault)
 
 # The wired stack: channels, module instances and the tasks bound to the task table.
-add_library(quadpips_stack STATIC stack/stack.cpp stack/tracking_trace.cpp tasks/elevation_map_task.cpp)
+add_library(quadpips_stack STATIC stack/stack.cpp stack/plan_trace.cpp stack/tracking_trace.cpp tasks/elevation_map_task.cpp)
 quadpips_target_defaults(quadpips_stack)
 target_include_directories(quadpips_stack PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadpips_stack PUBLIC quadpips_stack_config quadpips_executive quadpips_hal quadpips_hal_fault quadpips_robot

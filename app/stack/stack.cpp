@@ -1,5 +1,6 @@
 #include "stack/stack.hpp"
 #include "stack/channels.hpp"
+#include "stack/plan_trace.hpp"
 #include "stack/tracking_trace.hpp"
 #include "tasks/elevation_map_task.hpp"
 
@@ -72,6 +73,7 @@ using exec::TaskContext;
 
 // MPC updates the tracking trace holds: 10 min at 50 Hz.
 constexpr std::size_t kTraceCapacity = 30000;
+constexpr std::size_t kPlanTraceCapacity = 2500;  // a plan every 50 ms for two minutes
 
 double yaw_of(const msg::BaseState& s) { return math::yaw_of(msg::to_pose(s.world_T_base).rotation); }
 
@@ -714,6 +716,7 @@ struct FootholdSearchTask final : Task {
   msg::ReplanRequest request{};
   TimeNs served = -1;  // the newest request planned for
   std::uint64_t skipped = 0;
+  PlanTrace* trace = nullptr;  // `trace:`: every plan and the torso path it searched toward
   FootholdSearchTask(Channels& c, const planning::FootholdSearchParams& p) : ch(c), search(p) {}
   void step(const TaskContext& c) override {
     if (ch.planar_regions.read(c.read, regions) == kNoLabel || ch.base_state.read(c.read, state) == kNoLabel ||
@@ -730,6 +733,7 @@ struct FootholdSearchTask final : Task {
     const msg::FootholdPlan& plan =
         on_request && request.continuation ? search.continue_from(regions, request, torso) : search.step(regions, state, torso);
     ++plans;
+    if (trace != nullptr) trace->record(to_seconds(c.t_release), plan, torso);
     last_status = plan.status;
     last_count = plan.count;
     ch.foothold_plan.write(plan, c.publish);
@@ -1036,6 +1040,7 @@ struct Stack::Impl {
   std::unique_ptr<WbcTask> wbc;
   std::unique_ptr<MpcTask> mpc;
   std::unique_ptr<TrackingTrace> trace;  // `trace:` only
+  std::unique_ptr<PlanTrace> plan_trace;  // `trace:` with a foothold search
   std::unique_ptr<HalWriteTask> hal_write;
   std::unique_ptr<CameraReadTask> camera;
   std::unique_ptr<EgocanTasks> egocan;
@@ -1237,6 +1242,10 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     s.footholds->on_request = s.swing_to != nullptr;
     // One feasibility model: the planner proposes only stances the swing TO's kinematics reach.
     if (s.swing_to) s.footholds->search.set_feasibility(&s.swing_to->to.kinematics());
+    if (cfg.trace) {
+      s.plan_trace = std::make_unique<PlanTrace>(kPlanTraceCapacity);
+      s.footholds->trace = s.plan_trace.get();
+    }
   }
 #ifdef QUADPIPS_HAVE_SIM
   // The mission: the world's goal (a replay of a simulated run reads it from the same world).
@@ -1475,6 +1484,10 @@ void Stack::write_report(const std::string& dir) const {
   std::ofstream(std::filesystem::path(dir) / "report.json") << r.report_json << "\n";
   std::ofstream(std::filesystem::path(dir) / "summary.txt") << r.summary << "\n" << r.timing_table;
   if (impl_->trace) impl_->trace->write_csv((std::filesystem::path(dir) / "trace.csv").string());
+  if (impl_->plan_trace) {
+    impl_->plan_trace->write_csv((std::filesystem::path(dir) / "plans.csv").string(),
+                                 (std::filesystem::path(dir) / "torso_paths.csv").string());
+  }
 }
 
 }  // namespace quadpips::app

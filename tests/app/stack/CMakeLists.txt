@@ -10,3 +10,5 @@ if(TARGET quadpips_hal_sim)
 endif()
 # The tracking trace (`trace:`): allocation-free recording, its CSV, a file it cannot write.
 quadpips_test(NAME app_tracking_trace_test SOURCES tracking_trace_test.cpp DEPS quadpips_stack LABELS stack)
+# The plan trace (`trace:`): allocation-free recording of every foothold plan and torso path, its CSVs.
+quadpips_test(NAME app_plan_trace_test SOURCES plan_trace_test.cpp DEPS quadpips_stack LABELS stack)

@@ -1,0 +1,80 @@
+#include "stack/plan_trace.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace quadpips::app {
+namespace {
+
+// Yaw (Z-Y-X) of a (w, x, y, z) quaternion.
+double yaw_of(const msg::Quatd& q) {
+  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+}
+
+std::FILE* open_for_writing(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error(path + ": cannot write the plan trace");
+  return f;
+}
+
+void close_checked(std::FILE* f, const std::string& path) {
+  const bool failed = std::ferror(f) != 0;
+  if (std::fclose(f) != 0 || failed) throw std::runtime_error(path + ": writing the plan trace failed");
+}
+
+}  // namespace
+
+PlanTrace::PlanTrace(std::size_t capacity) : entries_(capacity) {}
+
+void PlanTrace::record(double t, const msg::FootholdPlan& plan, const msg::TorsoPath& torso) noexcept {
+  if (size_ >= entries_.size()) {
+    ++dropped_;
+    return;
+  }
+  Entry& e = entries_[size_++];
+  e.t = t;
+  e.plan = plan;
+  e.torso = torso;
+}
+
+void PlanTrace::write_csv(const std::string& plans_csv, const std::string& torso_csv) const {
+  std::FILE* f = open_for_writing(plans_csv);
+  std::fprintf(f, "plan,t,status,continues,stance,torso_x,torso_y,torso_z,torso_yaw");
+  for (const char* leg : {"lf", "rf", "lh", "rh"}) {
+    std::fprintf(f, ",contact_%s,foot_%s_x,foot_%s_y,foot_%s_z,region_%s", leg, leg, leg, leg, leg);
+  }
+  std::fprintf(f, "\n");
+  for (std::size_t i = 0; i < size_; ++i) {
+    const Entry& e = entries_[i];
+    const std::uint32_t n = std::min<std::uint32_t>(e.plan.count, static_cast<std::uint32_t>(msg::kMaxStances));
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const msg::Stance& s = e.plan.stances[k];
+      std::fprintf(f, "%zu,%.3f,%d,%.3f,%u,%.4f,%.4f,%.4f,%.4f", i, e.t, static_cast<int>(e.plan.status),
+                   static_cast<double>(e.plan.continues) * 1e-9, k, s.torso.translation[0], s.torso.translation[1],
+                   s.torso.translation[2], yaw_of(s.torso.rotation));
+      for (std::size_t l = 0; l < msg::kLegs; ++l) {
+        const long region = s.region[l] == msg::kNoRegion ? -1L : static_cast<long>(s.region[l]);
+        std::fprintf(f, ",%d,%.4f,%.4f,%.4f,%ld", s.in_contact[l] ? 1 : 0, s.foot[l][0], s.foot[l][1], s.foot[l][2], region);
+      }
+      std::fprintf(f, "\n");
+    }
+  }
+  close_checked(f, plans_csv);
+
+  f = open_for_writing(torso_csv);
+  std::fprintf(f, "plan,t,valid,reached_goal,pose,x,y,z,yaw\n");
+  for (std::size_t i = 0; i < size_; ++i) {
+    const Entry& e = entries_[i];
+    const std::uint32_t n = std::min<std::uint32_t>(e.torso.count, static_cast<std::uint32_t>(msg::kMaxTorsoPath));
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const msg::PoseData& p = e.torso.poses[k];
+      std::fprintf(f, "%zu,%.3f,%d,%d,%u,%.4f,%.4f,%.4f,%.4f\n", i, e.t, e.torso.valid ? 1 : 0, e.torso.reached_goal ? 1 : 0, k,
+                   p.translation[0], p.translation[1], p.translation[2], yaw_of(p.rotation));
+    }
+  }
+  close_checked(f, torso_csv);
+}
+
+}  // namespace quadpips::app

@@ -1,0 +1,131 @@
+// app/stack/plan_trace: record() allocates nothing and drops (counting) beyond its capacity;
+// plans.csv has one row per stance with its feet and regions, torso_paths.csv one row per pose
+// of the guiding path; a file that cannot be written is an error that names it.
+#include "stack/plan_trace.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/testing/alloc_counter.hpp"
+
+namespace quadpips::app {
+namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string field;
+  while (std::getline(ss, field, ',')) out.push_back(field);
+  return out;
+}
+
+// Each data row of a CSV as a map from its header's names.
+std::vector<std::map<std::string, std::string>> read_csv(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);
+  const std::vector<std::string> names = split(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(f, line)) {
+    const std::vector<std::string> v = split(line);
+    EXPECT_EQ(v.size(), names.size()) << line;
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < names.size() && i < v.size(); ++i) row[names[i]] = v[i];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+struct Inputs {
+  std::unique_ptr<msg::FootholdPlan> plan = std::make_unique<msg::FootholdPlan>();
+  std::unique_ptr<msg::TorsoPath> torso = std::make_unique<msg::TorsoPath>();
+  Inputs() {
+    plan->status = msg::PlanStatus::kPartial;
+    plan->count = 2;
+    for (std::uint32_t k = 0; k < 2; ++k) {
+      msg::Stance& s = plan->stances[k];
+      s.in_contact = {true, k == 0, true, true};
+      for (std::size_t l = 0; l < msg::kLegs; ++l) {
+        s.foot[l] = {0.1 * static_cast<double>(l) + static_cast<double>(k), -0.2, 0.03};
+        s.region[l] = static_cast<std::uint32_t>(10 * k + l);
+      }
+      s.region[1] = msg::kNoRegion;
+      s.torso.translation = {0.5 + static_cast<double>(k), 0.0, 0.58};
+      const double yaw = 0.3;  // about z: (cos yaw/2, 0, 0, sin yaw/2)
+      s.torso.rotation = {std::cos(0.5 * yaw), 0.0, 0.0, std::sin(0.5 * yaw)};
+    }
+    torso->valid = true;
+    torso->count = 3;
+    for (std::uint32_t k = 0; k < 3; ++k) torso->poses[k].translation = {0.4 * static_cast<double>(k), 0.1, 0.58};
+  }
+};
+
+TEST(PlanTrace, RecordsWithoutAllocatingAndDropsBeyondCapacity) {
+  const Inputs in;
+  PlanTrace trace(2);
+  {
+    testing::AllocationCounter alloc;
+    for (int i = 0; i < 3; ++i) trace.record(0.05 * i, *in.plan, *in.torso);
+    if (testing::counts_malloc()) {
+      EXPECT_EQ(alloc.count(), 0u);
+    }
+  }
+  EXPECT_EQ(trace.size(), 2u);
+  EXPECT_EQ(trace.dropped(), 1u);
+}
+
+TEST(PlanTrace, CsvHasEveryStanceAndTorsoPose) {
+  const Inputs in;
+  PlanTrace trace(4);
+  trace.record(1.25, *in.plan, *in.torso);
+  in.plan->count = 1;
+  in.torso->count = 0;  // no torso path: the plan's rows only
+  trace.record(1.5, *in.plan, *in.torso);
+  const std::string plans = ::testing::TempDir() + "plans_test.csv", torso = ::testing::TempDir() + "torso_test.csv";
+  trace.write_csv(plans, torso);
+
+  const auto p = read_csv(plans);
+  ASSERT_EQ(p.size(), 3u);  // 2 stances + 1
+  EXPECT_EQ(p[0].at("plan"), "0");
+  EXPECT_EQ(p[0].at("t"), "1.250");
+  EXPECT_EQ(p[0].at("status"), "2");
+  EXPECT_EQ(p[1].at("stance"), "1");
+  EXPECT_EQ(p[1].at("torso_x"), "1.5000");
+  EXPECT_EQ(p[1].at("torso_yaw"), "0.3000");
+  EXPECT_EQ(p[1].at("contact_rf"), "0");
+  EXPECT_EQ(p[1].at("foot_lh_x"), "1.2000");
+  EXPECT_EQ(p[1].at("region_rh"), "13");
+  EXPECT_EQ(p[1].at("region_rf"), "-1");
+  EXPECT_EQ(p[2].at("plan"), "1");
+  EXPECT_EQ(p[2].at("t"), "1.500");
+
+  const auto q = read_csv(torso);
+  ASSERT_EQ(q.size(), 3u);
+  EXPECT_EQ(q[2].at("plan"), "0");
+  EXPECT_EQ(q[2].at("pose"), "2");
+  EXPECT_EQ(q[2].at("x"), "0.8000");
+  EXPECT_EQ(q[2].at("valid"), "1");
+  EXPECT_EQ(q[2].at("yaw"), "0.0000");
+}
+
+TEST(PlanTrace, UnwritableFileIsNamed) {
+  PlanTrace trace(1);
+  const std::string path = "/nonexistent-dir/plans.csv";
+  try {
+    trace.write_csv(path, ::testing::TempDir() + "torso_unused.csv");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace quadpips::app
