@@ -9,7 +9,7 @@ quadpips_module(NAME common
 add_library(quadpips_source_tree STATIC testing/source_tree.cpp)
 quadpips_target_defaults(quadpips_source_tree)
 target_compile_definitions(quadpips_source_tree PRIVATE QUADPIPS_SOURCE_TREE="${PROJECT_SOURCE_DIR}")
-add_library(quadpips_testing STATIC testing/alloc_counter.cpp testing/subprocess.cpp)
+add_library(quadpips_testing STATIC testing/alloc_counter.cpp testing/csv.cpp testing/subprocess.cpp)
 quadpips_target_defaults(quadpips_testing)
 target_link_libraries(quadpips_testing PUBLIC quadpips_source_tree)
 quadpips_add_room(robot)

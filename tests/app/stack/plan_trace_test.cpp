@@ -6,43 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
-#include <map>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 #include <string>
-#include <vector>
 
 #include "common/testing/alloc_counter.hpp"
+#include "common/testing/csv.hpp"
 
 namespace quadpips::app {
 namespace {
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string field;
-  while (std::getline(ss, field, ',')) out.push_back(field);
-  return out;
-}
-
-// Each data row of a CSV as a map from its header's names.
-std::vector<std::map<std::string, std::string>> read_csv(const std::string& path) {
-  std::ifstream f(path);
-  std::string line;
-  std::getline(f, line);
-  const std::vector<std::string> names = split(line);
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(f, line)) {
-    const std::vector<std::string> v = split(line);
-    EXPECT_EQ(v.size(), names.size()) << line;
-    std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < names.size() && i < v.size(); ++i) row[names[i]] = v[i];
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 struct Inputs {
   std::unique_ptr<msg::FootholdPlan> plan = std::make_unique<msg::FootholdPlan>();
@@ -92,7 +64,7 @@ TEST(PlanTrace, CsvHasEveryStanceAndTorsoPose) {
   const std::string plans = ::testing::TempDir() + "plans_test.csv", torso = ::testing::TempDir() + "torso_test.csv";
   trace.write_csv(plans, torso);
 
-  const auto p = read_csv(plans);
+  const auto p = testing::read_csv_rows(plans);
   ASSERT_EQ(p.size(), 3u);  // 2 stances + 1
   EXPECT_EQ(p[0].at("plan"), "0");
   EXPECT_EQ(p[0].at("t"), "1.250");
@@ -107,7 +79,7 @@ TEST(PlanTrace, CsvHasEveryStanceAndTorsoPose) {
   EXPECT_EQ(p[2].at("plan"), "1");
   EXPECT_EQ(p[2].at("t"), "1.500");
 
-  const auto q = read_csv(torso);
+  const auto q = testing::read_csv_rows(torso);
   ASSERT_EQ(q.size(), 3u);
   EXPECT_EQ(q[2].at("plan"), "0");
   EXPECT_EQ(q[2].at("pose"), "2");

@@ -8,12 +8,12 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "common/testing/alloc_counter.hpp"
+#include "common/testing/csv.hpp"
 
 namespace quadpips::app {
 namespace {
@@ -47,14 +47,6 @@ TEST(TrackingTrace, RecordsWithoutAllocatingAndDropsBeyondCapacity) {
   EXPECT_DOUBLE_EQ(trace[2].t, 0.04);
 }
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string field;
-  while (std::getline(ss, field, ',')) out.push_back(field);
-  return out;
-}
-
 TEST(TrackingTrace, CsvHasTheTrackingError) {
   TrackingTrace trace(4);
   TrackingSample s = sample(0.0, true);
@@ -82,7 +74,7 @@ TEST(TrackingTrace, CsvHasTheTrackingError) {
   // On a reference: base - reference; off one: no reference and no error.
   EXPECT_EQ(on.rfind("0.000,1.0000,-0.2500,0.6000,0.0100,-0.0200,0.1000,1,1.1000,-0.2000,0.6200,-0.1000,-0.0500,-0.0200,1,0,0,1,0.5,", 0), 0u) << on;
   EXPECT_EQ(off.rfind("0.020,1.0200,-0.2500,0.6000,0.0100,-0.0200,0.1000,0,0.0000,0.0000,0.0000,0.0000,0.0000,0.0000,1,0,0,1,0.5,", 0), 0u) << off;
-  const std::vector<std::string> names = split(header), a = split(on), b = split(off);
+  const std::vector<std::string> names = testing::split_csv_line(header), a = testing::split_csv_line(on), b = testing::split_csv_line(off);
   ASSERT_EQ(a.size(), names.size());
   ASSERT_EQ(b.size(), names.size());
   std::map<std::string, std::string> row;
