@@ -116,9 +116,10 @@ TEST(LogicalExecutionTime, RandomComputeTimeGivesBitIdenticalOutputs) {
   EXPECT_EQ(det_random.seen, reference.seen);
 
   // Real time: threads and wall-clock releases. A loaded machine can make a run miss releases
-  // (counted as slips); such a run is not a test of LET, so it is repeated (bounded).
+  // (counted as slips); such a run is not a test of LET, so it is repeated (bounded: under
+  // qemu-aarch64, the Jetson stage, 1 of 10 runs once came out clean).
   int clean_runs = 0;
-  for (int attempt = 0; attempt < 10 && clean_runs < 2; ++attempt) {
+  for (int attempt = 0; attempt < 25 && clean_runs < 2; ++attempt) {
     const bool random = clean_runs == 0;
     const Outcome rt = run_once(Mode::kRealTime, random, kTicks);
     if (!rt.clean) continue;
