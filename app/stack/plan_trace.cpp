@@ -1,17 +1,16 @@
 #include "stack/plan_trace.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <stdexcept>
+
+#include "common/math/se3.hpp"
+#include "common/msg/pose.hpp"
 
 namespace quadpips::app {
 namespace {
 
-// Yaw (Z-Y-X) of a (w, x, y, z) quaternion.
-double yaw_of(const msg::Quatd& q) {
-  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
-}
+double yaw_of(const msg::PoseData& p) { return math::yaw_of(msg::to_pose(p).rotation); }
 
 std::FILE* open_for_writing(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
@@ -53,7 +52,7 @@ void PlanTrace::write_csv(const std::string& plans_csv, const std::string& torso
       const msg::Stance& s = e.plan.stances[k];
       std::fprintf(f, "%zu,%.3f,%d,%.3f,%u,%.4f,%.4f,%.4f,%.4f", i, e.t, static_cast<int>(e.plan.status),
                    static_cast<double>(e.plan.continues) * 1e-9, k, s.torso.translation[0], s.torso.translation[1],
-                   s.torso.translation[2], yaw_of(s.torso.rotation));
+                   s.torso.translation[2], yaw_of(s.torso));
       for (std::size_t l = 0; l < msg::kLegs; ++l) {
         const long region = s.region[l] == msg::kNoRegion ? -1L : static_cast<long>(s.region[l]);
         std::fprintf(f, ",%d,%.4f,%.4f,%.4f,%ld", s.in_contact[l] ? 1 : 0, s.foot[l][0], s.foot[l][1], s.foot[l][2], region);
@@ -71,7 +70,7 @@ void PlanTrace::write_csv(const std::string& plans_csv, const std::string& torso
     for (std::uint32_t k = 0; k < n; ++k) {
       const msg::PoseData& p = e.torso.poses[k];
       std::fprintf(f, "%zu,%.3f,%d,%d,%u,%.4f,%.4f,%.4f,%.4f\n", i, e.t, e.torso.valid ? 1 : 0, e.torso.reached_goal ? 1 : 0, k,
-                   p.translation[0], p.translation[1], p.translation[2], yaw_of(p.rotation));
+                   p.translation[0], p.translation[1], p.translation[2], yaw_of(p));
     }
   }
   close_checked(f, torso_csv);
