@@ -39,6 +39,9 @@ regions:
   max_vertices: 24             # per region (<= 24, the message)
   crease_deg: 4                # deg, nearby segments whose normals differ more are cut at their planes' line; 0 = off
   crease_reach: 0.05           # m, that line lies within this of the other segment's hull
+  wall_inset: 0.0              # foot radii a wall edge (terrain rising beyond it) moves in by, beyond inset; 0 = off (1.0 tried: docs/benchmark.md)
+  wall_reach: 2.0              # foot radii beyond an edge the wall test looks
+  wall_slope_deg: 45           # deg, terrain rising more steeply than this from the edge is a wall
 elevation_map:
   resolution: 0.04             # m per cell
   size: 80                     # cells per side (3.2 m), centred on the camera

@@ -627,7 +627,7 @@ struct RegionsTask final : Task {
   msg::BaseState state{};
   TimeNs last = -1;
   RegionsTask(Channels& c, FramePool<msg::EgocanFloorImage>& pool, const perception::RegionSettings& s, double foot_r)
-      : ch(c), floor_pool(pool), superpixels(s.superpixels), convex(s.regions), foot_radius(foot_r),
+      : ch(c), floor_pool(pool), superpixels(s.superpixels), convex(perception::with_foot_radius(s.regions, foot_r)), foot_radius(foot_r),
         ground_margin(s.superpixels.default_ground_margin) {}
   void step(const TaskContext& c) override {
     if (ch.egocan_floor.read(c.read, floor) == kNoLabel || floor.t_sample == last) return;

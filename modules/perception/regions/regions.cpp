@@ -158,7 +158,7 @@ bool write_region(const PlaneBasis& basis, const Vec2* poly, std::size_t n, std:
 
 RegionsConfig regions_config_from_yaml(const config::Node& map) {
   map.expect_only({"inset", "probe", "support_tolerance", "grow_internal", "min_area", "max_vertices",
-                   "crease_deg", "crease_reach"});
+                   "crease_deg", "crease_reach", "wall_inset", "wall_reach", "wall_slope_deg"});
   RegionsConfig c;
   c.inset = static_cast<float>(map.get_double_or("inset", c.inset, 0.0, 0.5));
   c.probe = static_cast<float>(map.get_double_or("probe", c.probe, 0.0, 0.5));
@@ -170,6 +170,9 @@ RegionsConfig regions_config_from_yaml(const config::Node& map) {
                                                    static_cast<std::int64_t>(msg::kMaxRegionVertices)));
   c.crease_deg = static_cast<float>(map.get_double_or("crease_deg", c.crease_deg, 0.0, 90.0));
   c.crease_reach = static_cast<float>(map.get_double_or("crease_reach", c.crease_reach, 0.0, 1.0));
+  c.wall_inset = static_cast<float>(map.get_double_or("wall_inset", c.wall_inset, 0.0, 5.0));
+  c.wall_reach = static_cast<float>(map.get_double_or("wall_reach", c.wall_reach, 0.0, 10.0));
+  c.wall_slope_deg = static_cast<float>(map.get_double_or("wall_slope_deg", c.wall_slope_deg, 0.0, 89.0));
   return c;
 }
 
@@ -268,6 +271,7 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
   const bool creases = cfg_.crease_deg > 0.0f;
   const int near_px = std::max(1, static_cast<int>(std::lround(sp.grid_step())));
   const double reach = cfg_.crease_reach;
+  const double tan_wall = std::tan(static_cast<double>(cfg_.wall_slope_deg) * 0.017453292519943295);
 
   for (std::size_t s = 0; s < S && out.count < msg::kMaxRegions; ++s) {
     const SuperpixelCluster& g = sp.segment(s);
@@ -287,6 +291,9 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
     const double probe = std::max(static_cast<double>(cfg_.probe), 1.5 * pixel);
     const double grow = cfg_.grow_internal ? 0.5 * pixel : 0.0;
     const double inset = cfg_.inset;
+    const double wall_inset = static_cast<double>(cfg_.wall_inset) * cfg_.foot_radius;
+    const double wall_reach = static_cast<double>(cfg_.wall_reach) * cfg_.foot_radius;
+    const bool wall_test = wall_inset > 0.0 && wall_reach > 0.0;
     Vec2 lo = hull[0], hi = hull[0];
     for (std::size_t k = 1; k < nh; ++k) {
       lo = lo.cwiseMin(hull[k]);
@@ -321,7 +328,27 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
       }
       const bool internal = supported >= 2;
       (internal ? stats_.edges_internal : stats_.edges_real) += 1;
-      const double offset = internal ? grow : -inset;
+      // The wall test: the floor points seen at three depths beyond the edge's quarter points,
+      // kept or rejected (a riser's face is rejected for its normal).
+      bool wall = false;
+      for (int q = 1; wall_test && q <= 3 && !wall; ++q) {
+        for (int j = 1; j <= 3 && !wall; ++j) {
+          const Vec2 x = p0 + d * (0.25 * q) + out_n * (probe + wall_reach * (j / 3.0));
+          const Eigen::Vector3f pq = (pE + x.x() * e1E + x.y() * e2E).cast<float>();
+          float fu = 0, fv = 0;
+          if (!sp.project(pq, fu, fv)) continue;
+          const std::size_t i = static_cast<std::size_t>(static_cast<int>(fv)) * static_cast<std::size_t>(W) +
+                                static_cast<std::size_t>(static_cast<int>(fu));
+          Eigen::Vector3f seen = sp.point(i);
+          if (state[i] == FloorPixel::kNoPoint && !sp.rejected_point(i, seen)) continue;
+          const Eigen::Vector3d hit = seen.cast<double>() - pE;
+          const double height = nE.dot(hit);
+          const double beyond = out_n.dot(Vec2(e1E.dot(hit), e2E.dot(hit)) - p0);  // from the edge, in the plane
+          wall = height > tol && height > tan_wall * beyond;
+        }
+      }
+      if (wall) ++stats_.edges_wall;
+      const double offset = wall ? -inset - wall_inset : internal ? grow : -inset;
       na = clip_half_plane(a, na, out_n, out_n.dot(p0) + offset, b);
       std::swap(a, b);
     }

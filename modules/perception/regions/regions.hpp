@@ -11,7 +11,12 @@
 // floor image. An edge with a coplanar pixel outside is internal (the next superpixel continues
 // the surface): it moves out by half a pixel, so neighbouring regions tile without seams. An edge
 // without one is a real edge of the terrain: it moves in by `inset` (foot radius plus a margin),
-// so that footholds stay off edges (0: off, the paper's regions). The polygon is the intersection
+// so that footholds stay off edges (0: off, the paper's regions). Whatever the support test says,
+// an edge beyond which the terrain rises (a riser, a peg's side, a barrier: a point up to
+// wall_reach foot radii out lies higher than the support tolerance above the plane and rises
+// more steeply than wall_slope_deg from the edge) is a wall: it moves in by wall_inset foot radii
+// more, so that the foot's side, not only its centre, stays off it. A drop edge needs no such
+// margin (the foot overhangs it and its centre still stands). The polygon is the intersection
 // of the moved edge half-planes, reduced to at most max_vertices by dropping the vertex whose
 // triangle is smallest (an inner approximation, never outside the hull).
 //
@@ -86,10 +91,19 @@ struct RegionsConfig {
   int max_vertices = static_cast<int>(msg::kMaxRegionVertices);
   float crease_deg = 4.0f;          // deg; neighbours whose normals differ more are split (0: off)
   float crease_reach = 0.05f;       // m; the crease line lies within this of both hulls
+  float wall_inset = 0.0f;          // foot radii a wall edge moves in by, beyond `inset` (0: off)
+  float wall_reach = 2.0f;          // foot radii beyond an edge the wall test looks
+  float wall_slope_deg = 45.0f;     // deg; terrain rising more steeply than this from the edge is a wall
+  double foot_radius = 0.0;         // m, the robot's (config/robots), not in regions.yaml; 0: no wall test
 };
 
 // Reads a `regions:` map (keys in config/README-regions.md); missing keys keep the defaults.
 RegionsConfig regions_config_from_yaml(const config::Node& map);
+// The config with the robot's foot radius (m), which scales the wall test.
+inline RegionsConfig with_foot_radius(RegionsConfig c, double foot_radius) {
+  c.foot_radius = foot_radius;
+  return c;
+}
 
 // The superpixels and regions settings of a file (config/regions.yaml: maps `superpixels`,
 // `regions`; the file's other maps, `elevation_map` and `em_planes`, belong to the baseline).
@@ -115,6 +129,7 @@ class ConvexRegions {
     std::size_t dropped_small = 0;   // below min_area (or emptied by the inset)
     std::size_t edges_internal = 0;
     std::size_t edges_real = 0;
+    std::size_t edges_wall = 0;      // of all edges, those moved in as walls
     std::size_t crease_clips = 0;    // region sides cut at a crease line
   };
   const Stats& stats() const { return stats_; }

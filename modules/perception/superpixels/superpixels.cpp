@@ -176,6 +176,7 @@ Superpixels::Superpixels(const SuperpixelsConfig& cfg)
       nx_(std::make_unique<float[]>(msg::EgocanFloorImage::kPixels)),
       ny_(std::make_unique<float[]>(msg::EgocanFloorImage::kPixels)),
       nz_(std::make_unique<float[]>(msg::EgocanFloorImage::kPixels)),
+      rejected_y_(std::make_unique<float[]>(msg::EgocanFloorImage::kPixels)),
       label_(std::make_unique<std::int32_t[]>(msg::EgocanFloorImage::kPixels)),
       prev_label_(std::make_unique<std::int32_t[]>(msg::EgocanFloorImage::kPixels)),
       sticky_(std::make_unique<std::int32_t[]>(msg::EgocanFloorImage::kPixels)),
@@ -256,6 +257,15 @@ bool Superpixels::project(const Eigen::Vector3f& p, float& fu, float& fv) const 
   return fu >= 0.0f && fu < w && fv >= 0.0f && fv < w;
 }
 
+bool Superpixels::rejected_point(std::size_t i, Eigen::Vector3f& p) const {
+  const float ay = rejected_y_[i];
+  if (!(ay > 0.0f)) return false;
+  const int W = size_;
+  const int u = static_cast<int>(i % static_cast<std::size_t>(W)), v = static_cast<int>(i / static_cast<std::size_t>(W));
+  p = ay * ray(static_cast<float>(u) + 0.5f, static_cast<float>(v) + 0.5f);
+  return true;
+}
+
 // Sec. IV-D1 and IV-D2.
 void Superpixels::health_check(const msg::EgocanFloorImage& floor) {
   const int W = size_;
@@ -296,6 +306,7 @@ void Superpixels::health_check(const msg::EgocanFloorImage& floor) {
       const float rx = (static_cast<float>(u) + 0.5f - half) * inv_f;
       const std::uint8_t flags = floor.flags[i];
       FloorPixel s = FloorPixel::kNoPoint;
+      rejected_y_[i] = std::numeric_limits<float>::quiet_NaN();
       if ((flags & msg::floor_flags::kValid) != 0) {
         const float ay = floor.abs_y[i];
         const auto& nn = floor.normal[i];
@@ -306,9 +317,11 @@ void Superpixels::health_check(const msg::EgocanFloorImage& floor) {
           ++stats_.rejected_invalid;
         } else if (!(nlen2 > 1e-12f) || !std::isfinite(nlen2) || !(-nn[1] * inv >= min_up)) {
           ++stats_.rejected_normal;
+          rejected_y_[i] = ay;
         } else if (label != msg::Steppability::kSteppable &&
                    !(accept_unknown && label == msg::Steppability::kUnknown)) {
           ++stats_.rejected_label;
+          rejected_y_[i] = ay;
         } else {
           px_[i] = ay * rx; py_[i] = ay; pz_[i] = ay * rz;
           nx_[i] = nn[0] * inv; ny_[i] = nn[1] * inv; nz_[i] = nn[2] * inv;

@@ -173,6 +173,10 @@ class Superpixels {
   const FloorPixel* state() const { return state_.get(); }
   Eigen::Vector3f point(std::size_t i) const { return {px_[i], py_[i], pz_[i]}; }
   Eigen::Vector3f normal(std::size_t i) const { return {nx_[i], ny_[i], nz_[i]}; }
+  // The point of a pixel the health check rejected for its normal or its label (a riser, a
+  // peg's side, an unsteppable surface): false where the pixel is kept or holds no valid point.
+  // Edges beside such terrain are walls to the regions.
+  bool rejected_point(std::size_t i, Eigen::Vector3f& p) const;
   const std::int32_t* cluster_labels() const { return label_.get(); }
   const std::int16_t* segment_labels() const { return seg_label_.get(); }
   // The centre ray of pixel (u, v) (continuous coordinates: pass u + 0.5 for the centre).
@@ -219,6 +223,7 @@ class Superpixels {
   // Per pixel.
   std::unique_ptr<FloorPixel[]> state_;
   std::unique_ptr<float[]> px_, py_, pz_, nx_, ny_, nz_;
+  std::unique_ptr<float[]> rejected_y_;  // |y| of a rejected valid point, NaN elsewhere
   std::unique_ptr<std::int32_t[]> label_;
   std::unique_ptr<std::int32_t[]> prev_label_;  // the previous update's labels (warm start)
   std::unique_ptr<std::int32_t[]> sticky_;      // per pixel: the carried cluster that held it, -1

@@ -207,6 +207,98 @@ TEST(ConvexRegions, InsetKeepsRealEdgesAwayAndInternalEdgesShared) {
   }
 }
 
+TEST(ConvexRegions, WallEdgesMoveInByTheFootRadiusDropEdgesDoNot) {
+  // A 0.1 m step up at x = 0.45 facing the camera: the floor's edge there is a wall, the step's
+  // top edge above it a drop.
+  constexpr double kRiser = 0.45, kFoot = 0.03;
+  tt::Scene scene;
+  scene.add_box(Eigen::Vector3d(-0.5, 0.0, -0.05), Eigen::Vector3d(0.95, 1.5, 0.05));
+  scene.add_box(Eigen::Vector3d(kRiser + 0.5, 0.0, 0.05), Eigen::Vector3d(0.5, 1.5, 0.05));
+  scene.build();
+  const math::Pose cam = tt::go2_camera(math::Pose{math::Quat::Identity(), Eigen::Vector3d(0.0, 0.0, 0.287)});
+  auto floor = std::make_unique<msg::EgocanFloorImage>();
+  tt::FloorOptions fo;
+  fo.side_faces_valid = true;  // the egocan keeps a riser's points (its normal rejects them)
+  tt::render_floor(scene, cam, {cam}, fo, *floor);
+  SuperpixelsConfig scfg;
+  scfg.default_ground = false;
+  Superpixels sp(scfg);
+  sp.update(*floor);
+  // The farthest reach toward the riser of the floor's regions and of the step's.
+  struct Reach {
+    double floor = -INFINITY, step = INFINITY;
+    std::size_t walls = 0;
+  };
+  auto reach = [&](float wall_inset) {
+    RegionsConfig rcfg;
+    rcfg.wall_inset = wall_inset;
+    ConvexRegions cr(with_foot_radius(rcfg, kFoot));
+    auto out = std::make_unique<msg::PlanarRegions>();
+    cr.convexify(sp, *out);
+    Reach r;
+    r.walls = cr.stats().edges_wall;
+    for (std::size_t k = 0; k < out->count; ++k) {
+      const msg::PlanarRegion& g = out->regions[k];
+      const math::Pose T = tt::region_pose(g);
+      const bool on_step = T.translation.z() > 0.05;
+      for (std::size_t q = 0; q < g.n_vertices; ++q) {
+        const Eigen::Vector3d p = T * Eigen::Vector3d(g.boundary[q][0], g.boundary[q][1], 0.0);
+        if (std::fabs(p.y()) > 0.3) continue;  // the riser's middle, away from the view's sides
+        if (on_step) {
+          r.step = std::min(r.step, p.x());
+        } else {
+          r.floor = std::max(r.floor, p.x());
+        }
+      }
+    }
+    return r;
+  };
+  const Reach off = reach(0.0f), on = reach(1.0f);
+  ASSERT_TRUE(std::isfinite(off.floor) && std::isfinite(off.step));
+  ASSERT_TRUE(std::isfinite(on.floor) && std::isfinite(on.step));
+  EXPECT_EQ(off.walls, 0u);
+  EXPECT_GT(on.walls, 0u);
+  // Without the wall test the floor's regions reach to within a centimetre of the riser; with it
+  // they stop a foot radius short of it, and the step's drop edge stays where it was.
+  EXPECT_GT(off.floor, kRiser - 0.01);
+  EXPECT_LT(on.floor, kRiser - kFoot + 0.003);
+  EXPECT_GT(on.floor, kRiser - kFoot - 0.02);
+  EXPECT_NEAR(on.step, off.step, 1e-9);
+  EXPECT_LT(on.step, kRiser + 0.01);
+}
+
+TEST(ConvexRegions, NoWallsOnAFlatFloorOrAtARampsFoot) {
+  // A 20 deg ramp rising from x = 0.45: the floor's edge there is a crease, not a wall.
+  tt::Scene scene;
+  scene.add_box(Eigen::Vector3d(-0.5, 0.0, -0.05), Eigen::Vector3d(0.95, 1.5, 0.05));
+  const double a = 20.0 * 0.017453292519943295;
+  scene.add_box(Eigen::Vector3d(0.45 + 0.5 * std::cos(a) + 0.05 * std::sin(a), 0.0, 0.5 * std::sin(a) - 0.05 * std::cos(a)),
+                Eigen::Vector3d(0.5, 1.5, 0.05), 0.0, -a);
+  scene.build();
+  const math::Pose cam = tt::go2_camera(math::Pose{math::Quat::Identity(), Eigen::Vector3d(0.0, 0.0, 0.287)});
+  auto floor = std::make_unique<msg::EgocanFloorImage>();
+  tt::FloorOptions fo;
+  fo.side_faces_valid = true;  // the egocan keeps a riser's points (its normal rejects them)
+  tt::render_floor(scene, cam, {cam}, fo, *floor);
+  SuperpixelsConfig scfg;
+  scfg.default_ground = false;
+  Superpixels sp(scfg);
+  sp.update(*floor);
+  RegionsConfig rcfg;
+  rcfg.wall_inset = 1.0f;
+  ConvexRegions cr(with_foot_radius(rcfg, 0.03));
+  auto out = std::make_unique<msg::PlanarRegions>();
+  cr.convexify(sp, *out);
+  ASSERT_GT(out->count, 0u);
+  EXPECT_GT(cr.stats().edges_real, 0u);
+  EXPECT_EQ(cr.stats().edges_wall, 0u);
+  // Without the slope test the ramp, rising above the floor's plane beyond its edge, is a wall.
+  rcfg.wall_slope_deg = 0.0f;
+  ConvexRegions steep(with_foot_radius(rcfg, 0.03));
+  steep.convexify(sp, *out);
+  EXPECT_GT(steep.stats().edges_wall, 0u);
+}
+
 // ---------------------------------------------------------------- the figures
 
 struct SceneFigures {
