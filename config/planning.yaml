@@ -75,6 +75,11 @@ robots:
       node_spacing: 0.30        # m (ours: scaled with the robot)
       max_edge_distance: 0.55   # m (ours)
       local_search_radius: 2.0  # m (ours)
+      # Ours (the paper: none): q_LG is the nearest node with a steppable region within 0.15 m
+      # and 0.4 m of height (the 0.36 m pegboard blocks) half the stance width either side; a
+      # node over the 0.25 m ledge beside a ramp has its outer side over the pit.
+      stance_fit_radius: 0.15   # m; 0 = off
+      stance_fit_height: 0.40   # m
     foothold_search:
       max_swing_distance: 0.35  # m (ours: scaled from the Go2's 0.25 with leg length)
       # Ours (the paper: any): both torsos of a diagonal swing within this of the stance feet's

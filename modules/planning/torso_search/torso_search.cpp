@@ -81,6 +81,80 @@ msg::PoseData to_pose_data(const math::Quat& q, const Vec3& t) {
   return p;
 }
 
+// Where steppable regions lie (xy cells of kSupportCell, over a square about the robot): per cell
+// the lowest and highest region height within the fit radius of the cell's centre.
+class SupportGrid {
+ public:
+  static constexpr double kCell = 0.05;  // m
+
+  void allocate(double half_extent) {
+    n_ = std::max(1, static_cast<int>(std::ceil(2.0 * half_extent / kCell)));
+    half_ = 0.5 * n_ * kCell;
+    lo_.assign(static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_), 0.0f);
+    hi_.assign(lo_.size(), 0.0f);
+  }
+  void reset(double cx, double cy) {
+    x0_ = cx - half_;
+    y0_ = cy - half_;
+    std::fill(lo_.begin(), lo_.end(), std::numeric_limits<float>::infinity());
+    std::fill(hi_.begin(), hi_.end(), -std::numeric_limits<float>::infinity());
+  }
+  // Marks the cells within `radius` (xy) of the region's polygon with its plane's height there.
+  void add(const msg::PlanarRegion& r, double radius) {
+    const std::size_t nv = std::min<std::size_t>(r.n_vertices, msg::kMaxRegionVertices);
+    if (nv < 3) return;
+    const math::Quat q = to_quat(r.world_T_region.rotation);
+    const Vec3 c = to_vec(r.world_T_region.translation);
+    const Vec3 n = q * Vec3::UnitZ();
+    if (!(n.z() > 0.1)) return;
+    std::array<Eigen::Vector2d, msg::kMaxRegionVertices> v;
+    double bx0 = std::numeric_limits<double>::max(), by0 = bx0, bx1 = -bx0, by1 = -bx0;
+    for (std::size_t k = 0; k < nv; ++k) {
+      const Vec3 w = c + q * Vec3(r.boundary[k][0], r.boundary[k][1], 0.0);
+      v[k] = w.head<2>();
+      bx0 = std::min(bx0, w.x());
+      by0 = std::min(by0, w.y());
+      bx1 = std::max(bx1, w.x());
+      by1 = std::max(by1, w.y());
+    }
+    const int i0 = std::max(0, static_cast<int>(std::floor((bx0 - radius - x0_) / kCell)));
+    const int i1 = std::min(n_ - 1, static_cast<int>(std::floor((bx1 + radius - x0_) / kCell)));
+    const int j0 = std::max(0, static_cast<int>(std::floor((by0 - radius - y0_) / kCell)));
+    const int j1 = std::min(n_ - 1, static_cast<int>(std::floor((by1 + radius - y0_) / kCell)));
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        const Eigen::Vector2d p(x0_ + (i + 0.5) * kCell, y0_ + (j + 0.5) * kCell);
+        // Outside distance to the convex polygon (counter-clockwise seen from above): the largest
+        // distance beyond an edge line (a lower bound of the true one, equal off the corners).
+        double out = -std::numeric_limits<double>::max();
+        for (std::size_t k = 0; k < nv; ++k) {
+          const Eigen::Vector2d e = v[(k + 1) % nv] - v[k];
+          const double len = e.norm();
+          if (len < 1e-9) continue;
+          out = std::max(out, (e.x() * (p.y() - v[k].y()) - e.y() * (p.x() - v[k].x())) / -len);
+        }
+        if (out > radius) continue;
+        const double z = c.z() - (n.x() * (p.x() - c.x()) + n.y() * (p.y() - c.y())) / n.z();
+        const std::size_t idx = static_cast<std::size_t>(j) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(i);
+        lo_[idx] = std::min(lo_[idx], static_cast<float>(z));
+        hi_[idx] = std::max(hi_[idx], static_cast<float>(z));
+      }
+    }
+  }
+  // Some region within the radius of (x, y) lies within dz of height z.
+  bool supports(double x, double y, double z, double dz) const {
+    const int i = static_cast<int>(std::floor((x - x0_) / kCell)), j = static_cast<int>(std::floor((y - y0_) / kCell));
+    if (i < 0 || j < 0 || i >= n_ || j >= n_) return false;
+    const std::size_t idx = static_cast<std::size_t>(j) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(i);
+    return static_cast<double>(lo_[idx]) <= z + dz && static_cast<double>(hi_[idx]) >= z - dz;
+  }
+
+ private:
+  std::vector<float> lo_, hi_;
+  double x0_ = 0, y0_ = 0, half_ = 0;
+  int n_ = 1;
+};
+
 // Torso orientation above a region: z along the region normal, x the heading `yaw` projected
 // into the region plane.
 math::Quat torso_orientation(const Vec3& normal, double yaw) {
@@ -134,10 +208,18 @@ TorsoSearchParams TorsoSearchParams::from_config(const config::Node& root, std::
 
   p.nominal_torso_height = r.get_double("nominal_torso_height", 0.05, 2.0);
   const config::Node rt = r.at("torso_search");
-  rt.expect_only({"node_spacing", "max_edge_distance", "local_search_radius"});
+  rt.expect_only({"node_spacing", "max_edge_distance", "local_search_radius", "stance_fit_radius", "stance_fit_height"});
   p.node_spacing = rt.get_double("node_spacing", 0.0, 5.0);
   p.max_edge_distance = rt.get_double("max_edge_distance", 0.01, 5.0);
   p.local_search_radius = rt.get_double("local_search_radius", 0.0, 100.0);
+  p.stance_fit_radius = rt.get_double_or("stance_fit_radius", p.stance_fit_radius, 0.0, 1.0);
+  p.stance_fit_height = rt.get_double_or("stance_fit_height", p.stance_fit_height, 0.0, 2.0);
+  // The nominal stance is the foothold search's ideal one (robots.<robot>.foothold_search.stance).
+  if (const auto fs = r.find("foothold_search")) {
+    if (const auto st = fs->find("stance")) {
+      p.stance_half_width = 0.5 * st->get_double_or("ideal_width", 2.0 * p.stance_half_width, 0.01, 5.0);
+    }
+  }
   return p;
 }
 
@@ -158,6 +240,8 @@ struct TorsoSearch::Impl {
   std::vector<std::uint32_t> region_index;
   std::uint32_t sets = 0;
   PointGrid grid;
+  SupportGrid support;
+  std::vector<std::uint8_t> fit;  // per node: its stance fits across (all 1 with the test off)
 
   // Per node (set * n_yaw + k; the start is sets * n_yaw).
   std::vector<double> g;
@@ -193,6 +277,48 @@ struct TorsoSearch::Impl {
     closed.resize(nodes);
     heap.allocate(16 * nodes);
     chain.resize(nodes);
+    fit.assign(nodes, 1);
+    if (p.stance_fit_radius > 0) {
+      const double reach = p.stance_half_width + p.stance_fit_radius;
+      support.allocate((p.local_search_radius > 0 ? p.local_search_radius : 5.0) + reach + SupportGrid::kCell);
+    }
+  }
+
+  // Stance fit (see the header): both sides of node (s, k) have a region near them.
+  void fit_stances(const msg::PlanarRegions& regions) {
+    const std::size_t nodes = static_cast<std::size_t>(sets) * n_yaw;
+    std::fill(fit.begin(), fit.begin() + static_cast<std::ptrdiff_t>(nodes), 1);
+    if (!(p.stance_fit_radius > 0) || sets == 0) return;
+    support.reset(start_pos.x(), start_pos.y());
+    const std::uint32_t count = std::min<std::uint32_t>(regions.count, msg::kMaxRegions);
+    for (std::uint32_t i = 0; i < count; ++i) {
+      if (regions.regions[i].label == msg::Steppability::kSteppable) support.add(regions.regions[i], p.stance_fit_radius);
+    }
+    std::uint32_t unfit = 0;
+    for (std::uint32_t s = 0; s < sets; ++s) {
+      const Vec3& n = normal[s];
+      const Vec3 ground = pos[s] - p.nominal_torso_height * n;
+      for (std::uint32_t k = 0; k < n_yaw; ++k) {
+        const auto node = static_cast<std::int32_t>(s * n_yaw + k);
+        const double yaw = yaw_of_node(node), cy = std::cos(yaw), sy = std::sin(yaw);
+        bool ok = true;
+        for (int f = 0; f < 2 && ok; ++f) {
+          const double ly = (f == 0 ? 1.0 : -1.0) * p.stance_half_width;
+          const double x = ground.x() - sy * ly, y = ground.y() + cy * ly;
+          const double z = ground.z() - (n.x() * (x - ground.x()) + n.y() * (y - ground.y())) / std::max(n.z(), 1e-3);
+          ok = support.supports(x, y, z, p.stance_fit_height);
+        }
+        if (!ok) {
+          fit[static_cast<std::size_t>(node)] = 0;
+          ++unfit;
+        }
+      }
+    }
+    if (unfit == nodes) {  // nothing fits: the test says nothing about this view
+      std::fill(fit.begin(), fit.begin() + static_cast<std::ptrdiff_t>(nodes), 1);
+      unfit = 0;
+    }
+    stats.unfit = unfit;
   }
 
   std::int32_t start_node() const { return static_cast<std::int32_t>(sets * n_yaw); }
@@ -286,6 +412,8 @@ struct TorsoSearch::Impl {
       stats.status = TorsoSearchStatus::kNoNodes;
       return;
     }
+    fit_stances(regions);
+    fit[static_cast<std::size_t>(start_node())] = 1;
 
     // Goal node: the node nearest the global goal (xy distance + weighted yaw difference).
     const Vec3 goal_xy(goal.x, goal.y, 0.0);
@@ -295,7 +423,20 @@ struct TorsoSearch::Impl {
       const double k_real = math::wrap_angle(goal.yaw - yaw0[s]) / p.yaw_step;
       auto k = static_cast<std::int64_t>(std::lround(k_real)) % static_cast<std::int64_t>(n_yaw);
       if (k < 0) k += n_yaw;
-      const auto node = static_cast<std::int32_t>(s * n_yaw + static_cast<std::uint32_t>(k));
+      auto node = static_cast<std::int32_t>(s * n_yaw + static_cast<std::uint32_t>(k));
+      if (!fit[static_cast<std::size_t>(node)]) {  // the set's fitting yaw nearest the goal's
+        node = -1;
+        double least = std::numeric_limits<double>::max();
+        for (std::uint32_t m = 0; m < n_yaw; ++m) {
+          const auto other = static_cast<std::int32_t>(s * n_yaw + m);
+          const double dy = std::abs(math::wrap_angle(yaw_of_node(other) - goal.yaw));
+          if (fit[static_cast<std::size_t>(other)] && dy < least) {
+            least = dy;
+            node = other;
+          }
+        }
+        if (node < 0) continue;
+      }
       const double d = (pos[s] - goal_xy).head<2>().norm() +
                        p.yaw_weight * std::abs(math::wrap_angle(yaw_of_node(node) - goal.yaw));
       if (d < best) {

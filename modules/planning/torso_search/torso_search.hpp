@@ -12,6 +12,14 @@
 // difference| (both metrics, so the heuristic is consistent and A* optimal). The start node is
 // the robot's torso pose; the goal node is the node nearest the global goal in the same metric.
 //
+// Stance fit (ours; stance_fit_radius > 0): the goal node is the nearest node whose stance fits
+// across: at its yaw, the points half the nominal stance width either side of it each have a
+// steppable region within stance_fit_radius (xy) and stance_fit_height (z, about the node's own
+// plane). A torso over a 0.25 m ledge beside a ramp has its outer feet over the pit, while one
+// over a stone field has a stone near each side. Only the sides are tested: the feet ahead of a
+// node on the view's far edge stand where nothing is seen yet. Paths may still pass unfit nodes.
+// Where no node fits (nothing seen around the robot yet) the test is off for that plan.
+//
 // Real time: every buffer is sized at construction (kMaxRegions regions x yaw nodes); plan()
 // allocates nothing, throws nothing and is bounded by max_expansions and max_time_ms.
 #include <cstdint>
@@ -37,6 +45,9 @@ struct TorsoSearchParams {
   double yaw_weight = 1.0;               // m per rad
   std::uint32_t max_expansions = 20000;
   double max_time_ms = 1.5;              // 0 = no wall-clock budget (deterministic)
+  double stance_half_width = 0.125;      // m, half the nominal stance's width (the feet at +-w/2)
+  double stance_fit_radius = 0.0;        // m; 0 = no stance-fit test (the paper)
+  double stance_fit_height = 0.3;        // m
 
   // Reads `torso_search` and `robots.<robot>` of config/planning.yaml (README-planning.md).
   static TorsoSearchParams from_config(const config::Node& root, std::string_view robot);
@@ -62,6 +73,7 @@ struct TorsoSearchStats {
   TorsoSearchStatus status = TorsoSearchStatus::kNone;
   std::uint32_t regions_used = 0;  // regions that became node sets (after merging)
   std::uint32_t nodes = 0;         // regions_used * yaw nodes (+ the start)
+  std::uint32_t unfit = 0;         // of those, nodes whose nominal stance does not fit across
   std::uint32_t expansions = 0;
   std::uint32_t edges = 0;         // edges evaluated
   double path_cost = 0;            // A* cost of the returned path

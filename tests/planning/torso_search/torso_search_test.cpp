@@ -292,6 +292,52 @@ TEST(TorsoSearch, EndsOverTheGoalNotOverTheGoalNodesCentroid) {
   }
 }
 
+TEST(TorsoSearch, NoNodeWhereItsNominalStanceHangsOverThePit) {
+  // ANYmal C's nominal stance (0.79 x 0.60 m) on a 0.9 m wide platform with a 0.25 m ledge along
+  // its left side (y 0.45..0.7), the goal ahead and a little left: the ledge's nodes are nearer
+  // the goal, but their outer feet would stand 0.175 m beyond the ledge, over nothing.
+  TorsoSearchParams p = TorsoSearchParams::load(scenes::planning_config_path(), "anymal_c");
+  p.max_time_ms = 0;
+  ASSERT_GT(p.stance_fit_radius, 0.0);
+  ASSERT_NEAR(p.stance_half_width, 0.30, 1e-9);
+  auto r = std::make_unique<msg::PlanarRegions>();
+  // The ledge first: merging keeps the first region of a cluster (the platform's row at y 0.3
+  // lies within the node spacing of it), as the perceived ledge won on the ramped beam.
+  for (double x = 0.0; x <= 1.5 + 1e-9; x += 0.3) scenes::add_rect(*r, x, 0.575, 0.0, 0.0, 0.3, 0.25);
+  scenes::add_tiles(*r, 0.0, 1.5, -0.3, 0.3, 0.0, 0.3);  // the platform: x -0.15..1.65, y -0.45..0.45
+  msg::GoalCommand goal;
+  goal.active = true;
+  goal.x = 5.0;
+  goal.y = 0.7;
+  goal.radius = 0.25;
+  const msg::PoseData start = scenes::pose_xy_yaw(0.0, 0.0, p.nominal_torso_height, 0.0);
+  for (const double radius : {0.0, p.stance_fit_radius}) {
+    TorsoSearchParams q = p;
+    q.stance_fit_radius = radius;
+    TorsoSearch s(q);
+    msg::TorsoPath path;
+    s.plan(*r, start, goal, path);
+    ASSERT_TRUE(path.valid) << radius;
+    const double y = pos_of(path.local_goal).y();
+    if (radius == 0.0) {
+      EXPECT_NEAR(y, 0.575, 1e-9);  // the paper's search heads for the ledge
+      EXPECT_EQ(s.stats().unfit, 0u);
+    } else {
+      EXPECT_LT(y, 0.3 + 1e-9);     // the stance fits only over the platform
+      EXPECT_GT(s.stats().unfit, 0u);
+    }
+  }
+  // Nothing fits anywhere (a view of stones too small for any stance): the test stands aside.
+  auto stones = std::make_unique<msg::PlanarRegions>();
+  scenes::add_rect(*stones, 0.4, 0.0, 0.0, 0.0, 0.1, 0.1);
+  scenes::add_rect(*stones, 0.8, 0.0, 0.0, 0.0, 0.1, 0.1);
+  TorsoSearch s(p);
+  msg::TorsoPath path;
+  s.plan(*stones, start, goal, path);
+  EXPECT_TRUE(path.valid);
+  EXPECT_EQ(s.stats().unfit, 0u);
+}
+
 TEST(TorsoSearch, TurnsInStepsTowardAGoalYaw) {
   const auto sc = scenes::flat_ground();
   TorsoSearchParams p = go2();
@@ -386,6 +432,7 @@ TEST(TorsoSearch, StepAndNoHeapAllocationPerPlan) {
   const auto gap = scenes::gap();
   TorsoSearchParams p = go2();
   p.max_time_ms = 5.0;  // the clock path too
+  p.stance_fit_radius = 0.1;  // and the stance-fit test
   TorsoSearch s(p);
   msg::BaseState state;
   state.valid = true;
