@@ -28,6 +28,8 @@ const Crossing kCrossings[] = {
     {"anymal_c", "stairs"},
     {"anymal_c", "rubble"},
     {"anymal_c", "balance_beam"},
+    {"anymal_c", "ramped_stepping_stones"},
+    {"anymal_c", "sparse_stepping_stones"},
     {"anymal_c", "winding_balance_beam"},
     {"go2", "ramp"},
     {"go2", "stairs"},
