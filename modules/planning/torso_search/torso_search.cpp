@@ -81,7 +81,7 @@ msg::PoseData to_pose_data(const math::Quat& q, const Vec3& t) {
   return p;
 }
 
-// Where steppable regions lie (xy cells of kSupportCell, over a square about the robot): per cell
+// Where steppable regions lie (xy cells of kCell, over a square about the robot): per cell
 // the lowest and highest region height within the fit radius of the cell's centre.
 class SupportGrid {
  public:
