@@ -107,7 +107,8 @@ class SupportGrid {
     const Vec3 c = to_vec(r.world_T_region.translation);
     const Vec3 n = q * Vec3::UnitZ();
     if (!(n.z() > 0.1)) return;
-    std::array<Eigen::Vector2d, msg::kMaxRegionVertices> v;
+    std::array<Eigen::Vector2d, msg::kMaxRegionVertices> v, e;
+    std::array<double, msg::kMaxRegionVertices> len;
     double bx0 = std::numeric_limits<double>::max(), by0 = bx0, bx1 = -bx0, by1 = -bx0;
     for (std::size_t k = 0; k < nv; ++k) {
       const Vec3 w = c + q * Vec3(r.boundary[k][0], r.boundary[k][1], 0.0);
@@ -116,6 +117,10 @@ class SupportGrid {
       by0 = std::min(by0, w.y());
       bx1 = std::max(bx1, w.x());
       by1 = std::max(by1, w.y());
+    }
+    for (std::size_t k = 0; k < nv; ++k) {
+      e[k] = v[(k + 1) % nv] - v[k];
+      len[k] = e[k].norm();
     }
     const int i0 = std::max(0, static_cast<int>(std::floor((bx0 - radius - x0_) / kCell)));
     const int i1 = std::min(n_ - 1, static_cast<int>(std::floor((bx1 + radius - x0_) / kCell)));
@@ -127,11 +132,9 @@ class SupportGrid {
         // Outside distance to the convex polygon (counter-clockwise seen from above): the largest
         // distance beyond an edge line (a lower bound of the true one, equal off the corners).
         double out = -std::numeric_limits<double>::max();
-        for (std::size_t k = 0; k < nv; ++k) {
-          const Eigen::Vector2d e = v[(k + 1) % nv] - v[k];
-          const double len = e.norm();
-          if (len < 1e-9) continue;
-          out = std::max(out, (e.x() * (p.y() - v[k].y()) - e.y() * (p.x() - v[k].x())) / -len);
+        for (std::size_t k = 0; k < nv && out <= radius; ++k) {
+          if (len[k] < 1e-9) continue;
+          out = std::max(out, (e[k].x() * (p.y() - v[k].y()) - e[k].y() * (p.x() - v[k].x())) / -len[k]);
         }
         if (out > radius) continue;
         const double z = c.z() - (n.x() * (p.x() - c.x()) + n.y() * (p.y() - c.y())) / n.z();

@@ -207,6 +207,21 @@ TEST(ConvexRegions, InsetKeepsRealEdgesAwayAndInternalEdgesShared) {
   }
 }
 
+// The superpixels of a scene seen once by the Go2's camera from a base at the origin, with
+// vertical faces as points (the egocan keeps a riser's points; their normals reject them).
+std::unique_ptr<Superpixels> superpixels_from_the_origin(const tt::Scene& scene) {
+  const math::Pose cam = tt::go2_camera(math::Pose{math::Quat::Identity(), Eigen::Vector3d(0.0, 0.0, 0.287)});
+  auto floor = std::make_unique<msg::EgocanFloorImage>();
+  tt::FloorOptions fo;
+  fo.side_faces_valid = true;
+  tt::render_floor(scene, cam, {cam}, fo, *floor);
+  SuperpixelsConfig scfg;
+  scfg.default_ground = false;
+  auto sp = std::make_unique<Superpixels>(scfg);
+  sp->update(*floor);
+  return sp;
+}
+
 TEST(ConvexRegions, WallEdgesMoveInByTheFootRadiusDropEdgesDoNot) {
   // A 0.1 m step up at x = 0.45 facing the camera: the floor's edge there is a wall, the step's
   // top edge above it a drop.
@@ -215,15 +230,7 @@ TEST(ConvexRegions, WallEdgesMoveInByTheFootRadiusDropEdgesDoNot) {
   scene.add_box(Eigen::Vector3d(-0.5, 0.0, -0.05), Eigen::Vector3d(0.95, 1.5, 0.05));
   scene.add_box(Eigen::Vector3d(kRiser + 0.5, 0.0, 0.05), Eigen::Vector3d(0.5, 1.5, 0.05));
   scene.build();
-  const math::Pose cam = tt::go2_camera(math::Pose{math::Quat::Identity(), Eigen::Vector3d(0.0, 0.0, 0.287)});
-  auto floor = std::make_unique<msg::EgocanFloorImage>();
-  tt::FloorOptions fo;
-  fo.side_faces_valid = true;  // the egocan keeps a riser's points (its normal rejects them)
-  tt::render_floor(scene, cam, {cam}, fo, *floor);
-  SuperpixelsConfig scfg;
-  scfg.default_ground = false;
-  Superpixels sp(scfg);
-  sp.update(*floor);
+  const std::unique_ptr<Superpixels> sp = superpixels_from_the_origin(scene);
   // The farthest reach toward the riser of the floor's regions and of the step's.
   struct Reach {
     double floor = -INFINITY, step = INFINITY;
@@ -234,7 +241,7 @@ TEST(ConvexRegions, WallEdgesMoveInByTheFootRadiusDropEdgesDoNot) {
     rcfg.wall_inset = wall_inset;
     ConvexRegions cr(with_foot_radius(rcfg, kFoot));
     auto out = std::make_unique<msg::PlanarRegions>();
-    cr.convexify(sp, *out);
+    cr.convexify(*sp, *out);
     Reach r;
     r.walls = cr.stats().edges_wall;
     for (std::size_t k = 0; k < out->count; ++k) {
@@ -275,27 +282,19 @@ TEST(ConvexRegions, NoWallsOnAFlatFloorOrAtARampsFoot) {
   scene.add_box(Eigen::Vector3d(0.45 + 0.5 * std::cos(a) + 0.05 * std::sin(a), 0.0, 0.5 * std::sin(a) - 0.05 * std::cos(a)),
                 Eigen::Vector3d(0.5, 1.5, 0.05), 0.0, -a);
   scene.build();
-  const math::Pose cam = tt::go2_camera(math::Pose{math::Quat::Identity(), Eigen::Vector3d(0.0, 0.0, 0.287)});
-  auto floor = std::make_unique<msg::EgocanFloorImage>();
-  tt::FloorOptions fo;
-  fo.side_faces_valid = true;  // the egocan keeps a riser's points (its normal rejects them)
-  tt::render_floor(scene, cam, {cam}, fo, *floor);
-  SuperpixelsConfig scfg;
-  scfg.default_ground = false;
-  Superpixels sp(scfg);
-  sp.update(*floor);
+  const std::unique_ptr<Superpixels> sp = superpixels_from_the_origin(scene);
   RegionsConfig rcfg;
   rcfg.wall_inset = 1.0f;
   ConvexRegions cr(with_foot_radius(rcfg, 0.03));
   auto out = std::make_unique<msg::PlanarRegions>();
-  cr.convexify(sp, *out);
+  cr.convexify(*sp, *out);
   ASSERT_GT(out->count, 0u);
   EXPECT_GT(cr.stats().edges_real, 0u);
   EXPECT_EQ(cr.stats().edges_wall, 0u);
   // Without the slope test the ramp, rising above the floor's plane beyond its edge, is a wall.
   rcfg.wall_slope_deg = 0.0f;
   ConvexRegions steep(with_foot_radius(rcfg, 0.03));
-  steep.convexify(sp, *out);
+  steep.convexify(*sp, *out);
   EXPECT_GT(steep.stats().edges_wall, 0u);
 }
 
