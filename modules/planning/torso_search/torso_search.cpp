@@ -416,7 +416,6 @@ struct TorsoSearch::Impl {
       return;
     }
     fit_stances(regions);
-    fit[static_cast<std::size_t>(start_node())] = 1;
 
     // Goal node: the node nearest the global goal (xy distance + weighted yaw difference).
     const Vec3 goal_xy(goal.x, goal.y, 0.0);
