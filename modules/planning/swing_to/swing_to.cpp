@@ -710,9 +710,13 @@ void TransitionNlp::hessian_values(const double* z, double obj_factor, const dou
 
 // ================================================================== independent re-check
 
-double max_violation(const SrbdModel& model, const SwingToConfig& cfg, const TransitionProblem& p,
-                     const std::array<StateVector, kKnots + 1>& x, const std::array<InputVector, kKnots>& u) {
-  double v = (x[0] - p.x_init).cwiseAbs().maxCoeff();
+ConstraintViolation worst_violation(const SrbdModel& model, const SwingToConfig& cfg, const TransitionProblem& p,
+                                    const std::array<StateVector, kKnots + 1>& x, const std::array<InputVector, kKnots>& u) {
+  ConstraintViolation w;
+  auto note = [&w](double v, const char* what, int knot, int leg, int joint) {
+    if (v > w.value) w = ConstraintViolation{v, what, knot, leg, joint};
+  };
+  note((x[0] - p.x_init).cwiseAbs().maxCoeff(), "initial state", 0, -1, -1);
   StateVector f;
   std::array<std::array<Vec3, kLegs>, kKnots + 1> feet;
   for (int k = 0; k <= kKnots; ++k) model.feet(x[uz(k)], InputVector::Zero(), feet[uz(k)], nullptr);
@@ -720,22 +724,25 @@ double max_violation(const SrbdModel& model, const SwingToConfig& cfg, const Tra
   for (int k = 0; k <= kKnots; ++k) {
     if (k < kKnots) {
       model.dynamics(x[uz(k)], u[uz(k)], f, nullptr, nullptr);
-      v = std::max(v, (x[uz(k + 1)] - x[uz(k)] - p.dt * f).cwiseAbs().maxCoeff());
+      note((x[uz(k + 1)] - x[uz(k)] - p.dt * f).cwiseAbs().maxCoeff(), "dynamics", k, -1, -1);
     }
     for (int j = 0; j < 12; ++j) {
       const double q = x[uz(k)](kIdxJoints + j);
       if (k > 0) {
-        v = std::max(v, model.q_min[uz(j)] + cfg.joint_limit_margin - q);
-        v = std::max(v, q - model.q_max[uz(j)] + cfg.joint_limit_margin);
+        note(model.q_min[uz(j)] + cfg.joint_limit_margin - q, "lower joint limit", k, j / 3, j);
+        note(q - model.q_max[uz(j)] + cfg.joint_limit_margin, "upper joint limit", k, j / 3, j);
       }
-      if (k < kKnots) v = std::max(v, std::fabs(u[uz(k)](kIdxJointVel + j)) - cfg.joint_rate_fraction * model.dq_max[uz(j)]);
+      if (k < kKnots) {
+        note(std::fabs(u[uz(k)](kIdxJointVel + j)) - cfg.joint_rate_fraction * model.dq_max[uz(j)], "joint rate", k,
+             j / 3, j);
+      }
     }
     for (int i = 0; i < kLegs; ++i) {
       const bool c = p.contact[uz(k)][uz(i)];
       if (k < kKnots) {
         const Vec3 F = u[uz(k)].segment<3>(kIdxForce + 3 * i);
         if (!c) {
-          v = std::max(v, F.cwiseAbs().maxCoeff());
+          note(F.cwiseAbs().maxCoeff(), "force on a swing foot", k, i, -1);
         } else {
           // The pyramid, written out from the normal and its own tangent pair.
           const Vec3 n = (p.swing[uz(i)] && k >= p.touchdown_knot) ? p.normal_end[uz(i)] : p.normal[uz(i)];
@@ -743,26 +750,44 @@ double max_violation(const SrbdModel& model, const SwingToConfig& cfg, const Tra
           const Vec3 t1 = (ref - ref.dot(n) * n).normalized();
           const Vec3 t2 = n.cross(t1);
           const double fn = n.dot(F);
-          v = std::max(v, std::fabs(t1.dot(F)) - mu_p * fn);
-          v = std::max(v, std::fabs(t2.dot(F)) - mu_p * fn);
+          note(std::fabs(t1.dot(F)) - mu_p * fn, "friction pyramid", k, i, -1);
+          note(std::fabs(t2.dot(F)) - mu_p * fn, "friction pyramid", k, i, -1);
         }
       }
       if (c) {
         // A foot in contact stays where it was at the previous knot in contact (no slip), and a
         // landed swing foot lies on its region's plane, inside its half-spaces.
-        if (k > 0 && p.contact[uz(k - 1)][uz(i)]) v = std::max(v, (feet[uz(k)][uz(i)] - feet[uz(k - 1)][uz(i)]).cwiseAbs().maxCoeff());
+        if (k > 0 && p.contact[uz(k - 1)][uz(i)]) {
+          note((feet[uz(k)][uz(i)] - feet[uz(k - 1)][uz(i)]).cwiseAbs().maxCoeff(), "no slip", k, i, -1);
+        }
         if (p.swing[uz(i)] && k >= p.touchdown_knot && p.has_region[uz(i)]) {
           const Eigen::Vector4d& pl = p.plane[uz(i)];
-          v = std::max(v, std::fabs(pl.head<3>().dot(feet[uz(k)][uz(i)]) + pl(3)));
+          note(std::fabs(pl.head<3>().dot(feet[uz(k)][uz(i)]) + pl(3)), "touchdown plane", k, i, -1);
           for (int h = 0; h < p.halfspaces[uz(i)]; ++h) {
             const Eigen::Vector4d& a = p.halfspace[uz(i)][uz(h)];
-            v = std::max(v, -(a.head<3>().dot(feet[uz(k)][uz(i)]) + a(3)));
+            note(-(a.head<3>().dot(feet[uz(k)][uz(i)]) + a(3)), "region boundary", k, i, -1);
           }
         }
       }
     }
   }
-  return v;
+  return w;
+}
+
+double max_violation(const SrbdModel& model, const SwingToConfig& cfg, const TransitionProblem& p,
+                     const std::array<StateVector, kKnots + 1>& x, const std::array<InputVector, kKnots>& u) {
+  return worst_violation(model, cfg, p, x, u).value;
+}
+
+std::string to_string(const ConstraintViolation& v) {
+  if (!(v.value > 0.0)) return "no constraint violated";
+  std::string s = v.what;
+  if (v.joint >= 0) {
+    s += " of joint " + std::to_string(v.joint);
+  } else if (v.leg >= 0) {
+    s += " of leg " + std::to_string(v.leg);
+  }
+  return s + " at knot " + std::to_string(v.knot) + " by " + std::to_string(v.value);
 }
 
 // ================================================================== Ipopt
@@ -1288,13 +1313,15 @@ bool SwingTrajectoryOptimizer::solve_now(const TransitionProblem& p, TransitionR
   if (s != Ipopt::Solve_Succeeded) {
     r.status = SolveStatus::kNotConverged;
     r.message = tr + ": Ipopt returned " + r.ipopt_status_name + " after " + std::to_string(r.iterations) + " iterations (" +
-                std::to_string(r.solve_ms) + " ms" + (r.retried ? ", fast start and conservative retry" : "") + ")";
+                std::to_string(r.solve_ms) + " ms" + (r.retried ? ", fast start and conservative retry" : "") +
+                "); its last iterate's worst: " + to_string(worst_violation(model_, cfg_, p, r.x, r.u)) +
+                "; the guess's: " + to_string(worst_violation(model_, cfg_, p, p.x_guess, p.u_guess));
     return false;
   }
   if (!(r.max_violation <= cfg_.accept_violation)) {
     r.status = SolveStatus::kViolated;
-    r.message = tr + ": Ipopt reported success but a constraint is violated by " + std::to_string(r.max_violation) +
-                (r.retried ? " (fast start and conservative retry)" : "");
+    r.message = tr + ": Ipopt reported success but a constraint is violated: " +
+                to_string(worst_violation(model_, cfg_, p, r.x, r.u)) + (r.retried ? " (fast start and conservative retry)" : "");
     return false;
   }
   r.status = SolveStatus::kSuccess;

@@ -177,7 +177,19 @@ struct TransitionResult {
 };
 
 // Max violation of the subproblem's constraints at (x, u), evaluated with the MPC's model
-// functions (SrbdModel::dynamics, ::feet) rather than the NLP callbacks.
+// functions (SrbdModel::dynamics, ::feet) rather than the NLP callbacks; worst_violation() also
+// names the constraint (for a failed solve's message: what made the transition infeasible).
+struct ConstraintViolation {
+  double value = 0.0;
+  const char* what = "none";  // "dynamics", "upper joint limit", "joint rate", "region boundary", ...
+  int knot = -1;
+  int leg = -1;               // -1: not one leg's (dynamics, initial state)
+  int joint = -1;             // 0..11 for a joint's limit or rate; -1: not a joint's
+};
+ConstraintViolation worst_violation(const control::mpc::SrbdModel& model, const SwingToConfig& cfg,
+                                    const TransitionProblem& p, const std::array<StateVector, kKnots + 1>& x,
+                                    const std::array<InputVector, kKnots>& u);
+std::string to_string(const ConstraintViolation& v);
 double max_violation(const control::mpc::SrbdModel& model, const SwingToConfig& cfg, const TransitionProblem& p,
                      const std::array<StateVector, kKnots + 1>& x, const std::array<InputVector, kKnots>& u);
 

@@ -331,6 +331,78 @@ TEST(SwingToFailures, RepeatOfTheLastFailedTransitionFailsAtOnce) {
   EXPECT_GT(again->iterations, 0);
 }
 
+// A failed solve says which constraint its last iterate breaks most (what made it infeasible):
+// worst_violation names the kind, knot, leg and joint, and agrees with max_violation.
+TEST(SwingToFailures, WorstViolationNamesTheConstraint) {
+  Robot rb("go2");
+  SwingToConfig cfg;
+  SwingTrajectoryOptimizer to(rb.srbd, cfg);
+  const testing::PlanScene sc = testing::static_walk(rb.srbd, true, 0.08, 3);
+  auto p = std::make_unique<TransitionProblem>();
+  SolveStatus st = SolveStatus::kNone;
+  std::string why;
+  ASSERT_TRUE(to.setup(sc.plan, 0, *sc.regions, *p, st, why)) << why;
+  auto solved = std::make_unique<TransitionResult>();
+  ASSERT_TRUE(to.solve(*p, *solved)) << solved->message;
+  auto x = solved->x;
+  auto u = solved->u;
+  ASSERT_LE(worst_violation(rb.srbd, cfg, *p, x, u).value, cfg.accept_violation);
+  // A joint-limit margin 0.1 rad wider than the solution's least slack to a limit (knots after
+  // the first): the joint and knot of that least slack break it by 0.1 rad.
+  double slack = INFINITY;
+  int slack_knot = -1, slack_joint = -1;
+  bool upper = false;
+  for (int k = 1; k <= kKnots; ++k) {
+    for (int j = 0; j < 12; ++j) {
+      const double q = x[uz(k)](kIdxJoints + j);
+      for (const bool up : {false, true}) {
+        const double d = up ? rb.srbd.q_max[uz(j)] - q : q - rb.srbd.q_min[uz(j)];
+        if (d < slack) {
+          slack = d;
+          slack_knot = k;
+          slack_joint = j;
+          upper = up;
+        }
+      }
+    }
+  }
+  SwingToConfig wide = cfg;
+  wide.joint_limit_margin = slack + 0.1;
+  ConstraintViolation w = worst_violation(rb.srbd, wide, *p, x, u);
+  EXPECT_STREQ(w.what, upper ? "upper joint limit" : "lower joint limit");
+  EXPECT_EQ(w.knot, slack_knot);
+  EXPECT_EQ(w.joint, slack_joint);
+  EXPECT_EQ(w.leg, slack_joint / 3);
+  EXPECT_NEAR(w.value, 0.1, 1e-9);
+  EXPECT_NEAR(w.value, max_violation(rb.srbd, wide, *p, x, u), 0.0);
+  // A joint rate far beyond its bound at knot 3, the state left alone: that rate is the worst.
+  x = solved->x;
+  u = solved->u;
+  u[3](kIdxJointVel + 2) = 10.0 * rb.srbd.dq_max[2];
+  w = worst_violation(rb.srbd, cfg, *p, x, u);
+  EXPECT_STREQ(w.what, "joint rate");
+  EXPECT_EQ(w.knot, 3);
+  EXPECT_EQ(w.joint, 2);
+  EXPECT_EQ(w.leg, 0);
+  EXPECT_NEAR(w.value, (10.0 - cfg.joint_rate_fraction) * rb.srbd.dq_max[2], 1e-9);
+  EXPECT_NE(to_string(w).find("joint rate of joint 2 at knot 3"), std::string::npos) << to_string(w);
+  // Forces on a swinging foot.
+  x = solved->x;
+  u = solved->u;
+  std::size_t swing_leg = 0;
+  while (swing_leg < 4 && !p->swing[swing_leg]) ++swing_leg;
+  ASSERT_LT(swing_leg, 4u);
+  const int mid = (p->liftoff_knot + p->touchdown_knot) / 2;
+  u[static_cast<std::size_t>(mid)](kIdxForce + 3 * static_cast<int>(swing_leg) + 2) = 1e4;
+  w = worst_violation(rb.srbd, cfg, *p, x, u);
+  EXPECT_STREQ(w.what, "force on a swing foot");
+  EXPECT_EQ(w.knot, mid);
+  EXPECT_EQ(w.leg, static_cast<int>(swing_leg));
+  EXPECT_EQ(w.joint, -1);
+  // Nothing violated: said so.
+  EXPECT_EQ(to_string(ConstraintViolation{}), "no constraint violated");
+}
+
 TEST(SwingToFailures, UnreachableStanceAndBadInputAreRefusedBeforeSolving) {
   Robot rb("go2");
   SwingTrajectoryOptimizer to(rb.srbd, SwingToConfig{});
