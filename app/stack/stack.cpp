@@ -359,6 +359,7 @@ struct MpcTask final : Task {
       smp.reference = {xr(6), xr(7), xr(8)};
       support(xr, smp.reference_com, smp.reference_feet);
       smp.reference_vcom = {xr(0), xr(1), xr(2)};
+      for (std::size_t j = 0; j < msg::kJoints; ++j) smp.reference_q[j] = xr(control::mpc::kIdxJoints + static_cast<int>(j));
       planning::reference::reference_state(*reference, t + kLookahead, xr);
       smp.reference_ahead = {xr(6), xr(7), xr(8)};
       planning::swing_to::StateVector x0, x1;
@@ -383,6 +384,7 @@ struct MpcTask final : Task {
       for (std::size_t j = 0; j < msg::kJoints; ++j) {
         smp.tau[j] = snapshot.tau[j];
         smp.dq[j] = snapshot.dq[j];
+        smp.q[j] = snapshot.q[j];
       }
     }
     smp.violation = mpc.report().violation;

@@ -26,6 +26,8 @@ void TrackingTrace::write_csv(const std::string& path) const {
   for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",dq_%s_haa,dq_%s_hfe,dq_%s_kfe", leg, leg, leg);
   for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",mpc_dq_%s_haa,mpc_dq_%s_hfe,mpc_dq_%s_kfe", leg, leg, leg);
   for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",ref_dq_%s_haa,ref_dq_%s_hfe,ref_dq_%s_kfe", leg, leg, leg);
+  for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",q_%s_haa,q_%s_hfe,q_%s_kfe", leg, leg, leg);
+  for (const char* leg : {"lf", "rf", "lh", "rh"}) std::fprintf(f, ",ref_q_%s_haa,ref_q_%s_hfe,ref_q_%s_kfe", leg, leg, leg);
   std::fprintf(f, "\n");
   for (std::size_t i = 0; i < size_; ++i) {
     const TrackingSample& s = samples_[i];
@@ -45,6 +47,8 @@ void TrackingTrace::write_csv(const std::string& path) const {
     for (const double v : s.dq) std::fprintf(f, ",%.3f", v);
     for (const double v : s.mpc_dq) std::fprintf(f, ",%.3f", v);
     for (const double v : s.reference_dq) std::fprintf(f, ",%.3f", v);
+    for (const double v : s.q) std::fprintf(f, ",%.4f", v);
+    for (const double v : s.reference_q) std::fprintf(f, ",%.4f", v);
     std::fprintf(f, "\n");
   }
   const bool failed = std::ferror(f) != 0;

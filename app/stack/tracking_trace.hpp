@@ -46,6 +46,10 @@ struct TrackingSample {
   std::array<double, 12> dq{};
   std::array<double, 12> mpc_dq{};
   std::array<double, 12> reference_dq{};  // the reference's joint rates at t (central difference)
+  // The joint angles the newest snapshot measured and the reference's at t (rad): a leg at its
+  // limit (a straight knee) cannot follow a base that moves away from its foot.
+  std::array<double, 12> q{};
+  std::array<double, 12> reference_q{};
 };
 
 inline constexpr double kLookahead = 0.1;  // s

@@ -60,6 +60,8 @@ TEST(TrackingTrace, CsvHasTheTrackingError) {
   s.dq[5] = -9.3;         // RF knee
   s.mpc_dq[5] = -14.125;
   s.reference_dq[11] = 6.0;  // RH knee
+  s.q[11] = 0.0125;          // RH knee nearly straight
+  s.reference_q[11] = 0.8;
   trace.record(s);
   trace.record(sample(0.02, false));
   const std::string path = ::testing::TempDir() + "trace_test.csv";
@@ -94,6 +96,9 @@ TEST(TrackingTrace, CsvHasTheTrackingError) {
   EXPECT_EQ(row["mpc_dq_rf_kfe"], "-14.125");
   EXPECT_EQ(row["ref_dq_rh_kfe"], "6.000");
   EXPECT_EQ(row["dq_lf_haa"], "0.000");
+  EXPECT_EQ(row["q_rh_kfe"], "0.0125");
+  EXPECT_EQ(row["ref_q_rh_kfe"], "0.8000");
+  EXPECT_EQ(row["q_lf_haa"], "0.0000");
 }
 
 TEST(TrackingTrace, UnwritableFileIsNamed) {
