@@ -62,5 +62,37 @@ void BM_TorsoSearch_300Regions_Unreachable(benchmark::State& state) {
 }
 BENCHMARK(BM_TorsoSearch_300Regions_Unreachable)->Unit(benchmark::kMicrosecond);
 
+// ANYmal C's parameters with the stance fit of the local goal (stance_fit_radius), on the same 300
+// regions: every node's two side points are looked up in the support grid. `radius` 0 is the
+// configured fit; otherwise that radius (1 cm: almost no node fits, the fallback's worst case,
+// every node tested and the nearest of all taken).
+void BM_TorsoSearch_300Regions_AnymalStanceFit(benchmark::State& state) {
+  const std::string cfg = scenes::planning_config_path_or_source_tree();
+  if (cfg.empty()) {
+    state.SkipWithError("config/planning.yaml not found (set QUADPIPS_SOURCE_DIR)");
+    return;
+  }
+  const auto sc = scenes::sparse_stones_300(1);
+  TorsoSearchParams p = TorsoSearchParams::load(cfg, "anymal_c");
+  if (!(p.stance_fit_radius > 0.0)) {
+    state.SkipWithError("anymal_c has no stance fit configured");
+    return;
+  }
+  p.max_time_ms = 0;
+  p.local_search_radius = 0;
+  if (state.range(0) > 0) p.stance_fit_radius = 0.001 * static_cast<double>(state.range(0));
+  TorsoSearch search(p);
+  auto path = std::make_unique<msg::TorsoPath>();
+  for (auto _ : state) {
+    search.plan(sc->regions, sc->start_torso, sc->goal, *path);
+    benchmark::DoNotOptimize(path->count);
+  }
+  state.counters["nodes"] = search.stats().nodes;
+  state.counters["unfit"] = search.stats().unfit;
+  state.counters["expansions"] = search.stats().expansions;
+  state.counters["poses"] = path->count;
+}
+BENCHMARK(BM_TorsoSearch_300Regions_AnymalStanceFit)->Arg(0)->Arg(10)->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 }  // namespace quadpips::planning
