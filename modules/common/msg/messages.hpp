@@ -201,6 +201,11 @@ struct PlanarRegion {
   std::uint8_t n_vertices = 0;
   std::array<std::array<double, 2>, kMaxRegionVertices> boundary{};  // region-frame xy, CCW, convex
   double area = 0;             // m^2
+  // m: how far the origin lies inside the region's real edges, those beyond which the surface
+  // ends (a drop, a wall, the unseen), not counting the edges it shares with coplanar
+  // neighbours. Negative: not known (the boundary's own clearance, msg::region_clearance, stands
+  // in: every edge of an exact world region is real).
+  double edge_clearance = -1.0;
   std::uint32_t support = 0;   // pixels / cells behind it
   Steppability label = Steppability::kSteppable;
 };

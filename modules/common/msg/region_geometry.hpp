@@ -28,4 +28,10 @@ inline double region_clearance(const PlanarRegion& r, double x, double y) noexce
   return c;
 }
 
+// How far the region's origin (a foothold) lies inside its real edges (PlanarRegion::edge_clearance),
+// or inside its boundary where that is not known.
+inline double real_edge_clearance(const PlanarRegion& r) noexcept {
+  return r.edge_clearance >= 0.0 ? r.edge_clearance : region_clearance(r, 0.0, 0.0);
+}
+
 }  // namespace quadpips::msg

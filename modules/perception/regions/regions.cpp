@@ -10,6 +10,9 @@ namespace quadpips::perception {
 
 namespace {
 
+// m: the edge clearance of a region whose every edge is internal (a floor tile amid others).
+constexpr double kNoRealEdge = 10.0;
+
 double cross(const Vec2& o, const Vec2& a, const Vec2& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
@@ -196,7 +199,8 @@ ConvexRegions::ConvexRegions(const RegionsConfig& cfg)
       basis_(std::make_unique<PlaneBasis[]>(Superpixels::kMaxSegments)),
       radius_(std::make_unique<double[]>(Superpixels::kMaxSegments)),
       poly_a_(std::make_unique<Vec2[]>(msg::EgocanFloorImage::kPixels + 8)),
-      poly_b_(std::make_unique<Vec2[]>(msg::EgocanFloorImage::kPixels + 8)) {
+      poly_b_(std::make_unique<Vec2[]>(msg::EgocanFloorImage::kPixels + 8)),
+      real_lines_(std::make_unique<Eigen::Vector3d[]>(msg::EgocanFloorImage::kPixels + 1)) {
   cfg_.max_vertices = std::clamp(cfg_.max_vertices, 3, static_cast<int>(msg::kMaxRegionVertices));
 }
 
@@ -302,7 +306,7 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
     const double pad = grow + 0.01;
     Vec2* a = poly_a_.get();
     Vec2* b = poly_b_.get();
-    std::size_t na = 4;
+    std::size_t na = 4, n_real = 0;
     a[0] = Vec2(lo.x() - pad, lo.y() - pad);
     a[1] = Vec2(hi.x() + pad, lo.y() - pad);
     a[2] = Vec2(hi.x() + pad, hi.y() + pad);
@@ -349,6 +353,7 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
       }
       if (wall) ++stats_.edges_wall;
       const double offset = wall ? -inset - wall_inset : internal ? grow : -inset;
+      if (!internal) real_lines_[n_real++] = Eigen::Vector3d(out_n.x(), out_n.y(), out_n.dot(p0) + offset);
       na = clip_half_plane(a, na, out_n, out_n.dot(p0) + offset, b);
       std::swap(a, b);
     }
@@ -408,7 +413,16 @@ void ConvexRegions::convexify(const Superpixels& sp, msg::PlanarRegions& out) {
       continue;
     }
     msg::PlanarRegion& r = out.regions[out.count];
-    if (write_region(basis, a, na, static_cast<std::uint32_t>(s), g.support, r)) ++out.count;
+    if (write_region(basis, a, na, static_cast<std::uint32_t>(s), g.support, r)) {
+      // The origin's distance inside the real edges' lines (internal edges continue the surface).
+      const Vec2 c = polygon_centroid(a, na);
+      double clearance = kNoRealEdge;
+      for (std::size_t k = 0; k < n_real; ++k) {
+        clearance = std::min(clearance, real_lines_[k].z() - real_lines_[k].head<2>().dot(c));
+      }
+      r.edge_clearance = std::max(0.0, clearance);
+      ++out.count;
+    }
   }
   stats_.regions = out.count;
 }

@@ -146,6 +146,7 @@ class ConvexRegions {
   std::unique_ptr<PlaneBasis[]> basis_;     // per segment, world
   std::unique_ptr<double[]> radius_;        // per segment: hull vertex farthest from the origin
   std::unique_ptr<Vec2[]> poly_a_, poly_b_;
+  std::unique_ptr<Eigen::Vector3d[]> real_lines_;  // one segment's real edges: outward normal (xy), offset
   Stats stats_{};
 };
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/config/config.hpp"
+#include "common/msg/region_geometry.hpp"
 #include "perception/elevation_map/elevation_map.hpp"
 #include "tests/perception/regions/scenes.hpp"
 #include "tests/perception/regions/viz.hpp"
@@ -205,6 +206,40 @@ TEST(ConvexRegions, InsetKeepsRealEdgesAwayAndInternalEdgesShared) {
       EXPECT_NEAR(area, 0.09 * 0.09, 0.2 * 0.09 * 0.09);
     }
   }
+}
+
+TEST(ConvexRegions, EdgeClearanceCountsTheRealEdgesOnly) {
+  // The isolated 0.15 m stone of the test above, tiled by several superpixels: a region's edge
+  // clearance is its origin's distance to the stone's rim, however near its internal edges lie.
+  tt::Scene scene;
+  scene.add_box(Eigen::Vector3d(0.5, 0.0, -0.5), Eigen::Vector3d(0.075, 0.075, 0.5));
+  scene.build();
+  const math::Pose cam = tt::go2_camera(math::Pose{math::Quat::Identity(), Eigen::Vector3d(-0.117, 0.0, 0.287)});
+  auto floor = std::make_unique<msg::EgocanFloorImage>();
+  tt::render_floor(scene, cam, {cam}, tt::FloorOptions{}, *floor);
+  SuperpixelsConfig scfg;
+  scfg.default_ground = false;
+  scfg.k_des = 250;
+  Superpixels sp(scfg);
+  sp.update(*floor);
+  ConvexRegions cr(RegionsConfig{});
+  auto out = std::make_unique<msg::PlanarRegions>();
+  cr.convexify(sp, *out);
+  ASSERT_GE(out->count, 3u);
+  std::size_t beyond_own_boundary = 0;
+  for (std::size_t k = 0; k < out->count; ++k) {
+    const msg::PlanarRegion& r = out->regions[k];
+    const Eigen::Vector3d o = tt::region_pose(r).translation;
+    const double to_rim = std::min(0.075 - std::fabs(o.x() - 0.5), 0.075 - std::fabs(o.y()));
+    EXPECT_NEAR(r.edge_clearance, to_rim, 0.006) << k;
+    EXPECT_NEAR(msg::real_edge_clearance(r), r.edge_clearance, 0.0) << k;
+    if (r.edge_clearance > msg::region_clearance(r, 0.0, 0.0) + 0.01) ++beyond_own_boundary;
+  }
+  EXPECT_GT(beyond_own_boundary, 0u);  // some region's internal edges are nearer than the rim
+  // A region without the field (exact world regions) falls back to its boundary's clearance.
+  msg::PlanarRegion r = out->regions[0];
+  r.edge_clearance = -1.0;
+  EXPECT_DOUBLE_EQ(msg::real_edge_clearance(r), msg::region_clearance(r, 0.0, 0.0));
 }
 
 // The superpixels of a scene seen once by the Go2's camera from a base at the origin, with
