@@ -196,9 +196,12 @@ FootholdSearchParams FootholdSearchParams::from_config(const config::Node& root,
   p.nominal_torso_height = r.get_double("nominal_torso_height", 0.05, 2.0);
   p.hip = r.get_array<2>("hip", 0.0, 2.0);
   const config::Node rf = r.at("foothold_search");
-  rf.expect_only({"max_swing_distance", "max_support_offset", "stance", "reachability"});
+  rf.expect_only(
+      {"max_swing_distance", "max_support_offset", "preferred_clearance", "clearance_cost", "stance", "reachability"});
   p.max_swing_distance = rf.get_double("max_swing_distance", 0.01, 3.0);
   p.max_support_offset = rf.get_double_or("max_support_offset", 0.0, 0.0, 1.0);
+  p.preferred_clearance = rf.get_double_or("preferred_clearance", 0.0, 0.0, 1.0);
+  p.clearance_cost = rf.get_double_or("clearance_cost", 0.0, 0.0, 100.0);
   const config::Node st = rf.at("stance");
   st.expect_only({"ideal_width", "ideal_length", "max_width_error", "max_length_error"});
   p.stance.width = st.get_double("ideal_width", 0.01, 3.0);
@@ -248,6 +251,7 @@ struct FootholdSearch::Impl {
   std::vector<std::int32_t> region_of;  // region index of a point (-1: none)
   std::vector<std::uint8_t> steppable;
   std::vector<std::uint8_t> fits;  // the region's pose lies min_clearance inside it
+  std::vector<double> edge_cost;   // clearance_cost x the shortfall of its clearance (m)
   std::uint32_t n_regions = 0;
   PointGrid grid;
 
@@ -275,6 +279,7 @@ struct FootholdSearch::Impl {
     region_of.resize(kPoints);
     steppable.resize(kPoints);
     fits.resize(kPoints);
+    edge_cost.assign(kPoints, 0.0);
     grid.allocate(kPoints);
     nodes.resize(p.max_nodes);
     std::size_t cap = 1;
@@ -368,6 +373,9 @@ struct FootholdSearch::Impl {
       }
     }
     if (p.yaw_cost > 0.0) c += p.yaw_cost * std::abs(math::wrap_angle(heading_of(x) - heading_of(prev_x)));
+    for (std::size_t leg = 0; leg < kLegs; ++leg) {
+      if (f[leg] != u_feet[leg]) c += edge_cost[f[leg]];
+    }
     return c;
   }
 
@@ -599,6 +607,9 @@ struct FootholdSearch::Impl {
       region_of[i] = static_cast<std::int32_t>(i);
       steppable[i] = r.label == msg::Steppability::kSteppable && nn > 1e-9;
       fits[i] = p.min_clearance <= 0.0 || msg::region_clearance(r, 0.0, 0.0) >= p.min_clearance;
+      edge_cost[i] = p.clearance_cost > 0.0
+                         ? p.clearance_cost * std::max(0.0, p.preferred_clearance - msg::real_edge_clearance(r))
+                         : 0.0;
       if (steppable[i]) {
         ++n_step;
         min_x = std::min(min_x, point[i].x());

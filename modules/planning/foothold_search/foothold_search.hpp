@@ -29,7 +29,9 @@
 //                     new stance from a torso near its nominal one.
 // Edge weight: the distance between consecutive nominal torso positions plus step_cost, plus
 // (ours) stance_cost x sum_i |y_t'(p_i - torso) -+ w_ideal / 2| over the new stance's feet,
-// yaw_cost x |heading change| and sync_cost x ||(step_a - step_b)_xy|| for two swing feet.
+// yaw_cost x |heading change|, sync_cost x ||(step_a - step_b)_xy|| for two swing feet, and
+// clearance_cost x max(0, preferred_clearance - c) per touchdown, c its region's
+// msg::real_edge_clearance.
 // Heuristic: w (1 + step_cost / d_torso_max) max(0, ||p_torso - p_LG|| - goal_tolerance), where
 // d_torso_max bounds the torso motion of one transition (half the swing distance, plus what the
 // mean normal can move the torso on tilted regions). With w = 1 it is admissible and consistent
@@ -150,6 +152,13 @@ struct FootholdSearchParams {
   // A touchdown region's pose must lie this far inside its boundary (msg::region_clearance): the
   // margin the swing TO keeps (one feasibility model for both). 0: any region.
   double min_clearance = 0.0;           // m
+  // Ours, per robot: metres added per metre a touchdown region's pose lies less than
+  // preferred_clearance inside its real edges (msg::real_edge_clearance: where the surface ends,
+  // not where a coplanar neighbour goes on). A foot lands a few cm off its foothold and its
+  // sphere overhangs an edge by its radius: ANYmal C's feet planned a few cm from a divot's or
+  // the ramp's edge slid off (ramped balance beam). 0: none.
+  double preferred_clearance = 0.0;     // m
+  double clearance_cost = 0.0;          // m per m
   double heuristic_weight = 1.0;        // 1: A* (optimal); > 1: weighted A*, cost <= weight x optimal
   std::uint32_t max_expansions = 4000;
   std::uint32_t max_nodes = 50000;      // storage, sized at construction

@@ -83,6 +83,8 @@ TEST(FootholdSearchConfig, BadFilesNameTheKey) {
   EXPECT_NE(e.find("foothold_search.gait"), std::string::npos) << e;
   e = load_error(replace(text, "max_swing_distance: 0.25", "max_swing_distance: -1"));
   EXPECT_NE(e.find("robots.go2.foothold_search.max_swing_distance"), std::string::npos) << e;
+  e = load_error(replace(text, "max_swing_distance: 0.25", "max_swing_distance: 0.25\n      clearance_cost: -1"));
+  EXPECT_NE(e.find("robots.go2.foothold_search.clearance_cost"), std::string::npos) << e;
   e = load_error(replace(text, "semi_axes: [0.200, 0.150, 0.220]", "semi_axes: [0.2, 0.15]"));
   EXPECT_NE(e.find("semi_axes"), std::string::npos) << e;
   e = load_error(text, "spot");
@@ -537,6 +539,59 @@ TEST(FootholdSearch, RegionsTooSmallForTheClearanceAreNeverUsed) {
       EXPECT_GT(touchdowns_on(plan, ids), 0) << "the band lies across the straight line: without the margin it is used";
     }
   }
+}
+
+// clearance_cost (ours): a touchdown near its region's real edges costs more. On the tiles, a band
+// across the way whose regions say their real edge is at their origin is stepped over where the
+// cost applies and stepped on where it does not; the checker's independent edge weight agrees.
+TEST(FootholdSearch, ClearanceCostKeepsTouchdownsOffRealEdges) {
+  std::vector<std::uint32_t> ids;
+  auto touchdowns_on_band = [&ids](const msg::FootholdPlan& plan) {
+    int n = 0;
+    for (std::uint32_t k = 1; k < plan.count; ++k) {
+      for (std::size_t leg = 0; leg < 4; ++leg) {
+        if (std::find(ids.begin(), ids.end(), plan.stances[k].region[leg]) != ids.end()) ++n;
+      }
+    }
+    return n;
+  };
+  for (const double cost : {0.0, 2.0}) {
+    Flat f;
+    ids.clear();
+    for (std::uint32_t i = 0; i < f.sc->regions.count; ++i) {
+      auto& r = f.sc->regions.regions[i];
+      const double x = r.world_T_region.translation[0];
+      r.edge_clearance = (x > 0.35 && x < 0.45) ? 0.0 : 0.5;
+      if (x > 0.35 && x < 0.45) ids.push_back(r.id);
+    }
+    ASSERT_GE(ids.size(), 5u);
+    f.p.preferred_clearance = 0.08;
+    f.p.clearance_cost = cost;
+    f.p.max_expansions = 50000;
+    FootholdSearch s(f.p);
+    msg::FootholdPlan plan;
+    s.plan(f.sc->regions, f.req, plan);
+    ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
+    const check::Report rep = check::check_plan(f.sc->regions, f.p, f.req, plan);
+    ASSERT_EQ(rep.error, "");
+    EXPECT_NEAR(rep.cost, s.stats().plan_cost, 1e-9);
+    if (cost > 0.0) {
+      EXPECT_EQ(touchdowns_on_band(plan), 0);
+    } else {
+      EXPECT_GT(touchdowns_on_band(plan), 0) << "the band lies across the straight line: without the cost it is used";
+    }
+  }
+}
+
+// The same cost against the exhaustive oracle (the small instances' regions lack the field: the
+// boundary's clearance, 0.05 m on their 0.1 m squares, stands in).
+TEST(FootholdSearch, ClearanceCostEqualsExhaustiveSearch) {
+  const int compared = compare_with_oracle(30, [](FootholdSearchParams& p, std::uint32_t seed) {
+    p.preferred_clearance = 0.08;
+    p.clearance_cost = 1.0;
+    p.acyclic = seed % 2 == 1;
+  });
+  EXPECT_GE(compared, 5);
 }
 
 // The stance and yaw costs (ours) keep the plan's stances near the ideal stance and its heading

@@ -93,8 +93,20 @@ bool stable(const FootholdSearchParams& p, const msg::Stance& s, const Torso& t)
          ok(l_left, p.stance.length, p.stance.max_length_error) && ok(l_right, p.stance.length, p.stance.max_length_error);
 }
 
-double edge_cost(const FootholdSearchParams& p, const Torso& ta, const Torso& tb, const msg::Stance& a, const msg::Stance& b) {
+double pose_clearance(const msg::PlanarRegion& g);
+
+double edge_cost(const msg::PlanarRegions& r, const FootholdSearchParams& p, const Torso& ta, const Torso& tb,
+                 const msg::Stance& a, const msg::Stance& b) {
   double c = (tb.p - ta.p).norm() + p.step_cost;
+  // A touchdown nearer its region's real edges than preferred_clearance (the boundary where the
+  // region does not say).
+  for (std::size_t leg = 0; leg < 4 && p.clearance_cost > 0.0; ++leg) {
+    if (same_foot(a, b, leg)) continue;
+    const msg::PlanarRegion* g = find_region(r, b.region[leg]);
+    if (g == nullptr) continue;
+    const double clearance = g->edge_clearance >= 0.0 ? g->edge_clearance : pose_clearance(*g);
+    c += p.clearance_cost * std::max(0.0, p.preferred_clearance - clearance);
+  }
   // Ideal lateral place of foot i: +-w/2 across the torso frame, left positive.
   for (std::size_t leg = 0; leg < 4; ++leg) {
     const double iy = (leg % 2 == 0 ? 0.5 : -0.5) * p.stance.width;
@@ -258,7 +270,7 @@ Report check_sequence(const msg::PlanarRegions& r, const FootholdSearchParams& p
     }
     Torso t;
     nominal_torso(r, seq[k], p, t);
-    rep.cost += edge_cost(p, prev, t, seq[k - 1], seq[k]);
+    rep.cost += edge_cost(r, p, prev, t, seq[k - 1], seq[k]);
     rep.goal_distance = (t.p - gp).norm();
     prev = t;
     (void)sets;
@@ -324,7 +336,7 @@ Report check_plan(const msg::PlanarRegions& r, const FootholdSearchParams& p, co
       rep.error = "transition " + std::to_string(k) + ": " + e;
       return rep;
     }
-    rep.cost += edge_cost(p, prev, t, a, b);
+    rep.cost += edge_cost(r, p, prev, t, a, b);
     dist.push_back((t.p - gp).norm());
     prev = t;
   }
@@ -382,7 +394,7 @@ OracleResult exhaustive(const msg::PlanarRegions& r, const FootholdSearchParams&
               if (transition_error(r, p, a, b, w, req.local_goal, nullptr) != nullptr) return;
               Torso tb;
               nominal_torso(r, b, p, tb);
-              dfs(b, tb, next, g + edge_cost(p, ta, tb, a, b), depth + 1);
+              dfs(b, tb, next, g + edge_cost(r, p, ta, tb, a, b), depth + 1);
               return;
             }
             for (const msg::PlanarRegion* reg : steppable) {
