@@ -164,20 +164,26 @@ TEST(ConvexRegions, FlatFloorRegionsTileThePlane) {
   EXPECT_GT(cr.stats().edges_internal, cr.stats().edges_real);
 }
 
-TEST(ConvexRegions, InsetKeepsRealEdgesAwayAndInternalEdgesShared) {
-  // One isolated 0.15 m stone seen from above, nothing else valid.
+// One isolated 0.15 m stone at x = 0.5 seen from above, nothing else valid, tiled by several
+// superpixels: the camera 0.337 m above and behind it, the stone in the middle of the view.
+std::unique_ptr<Superpixels> superpixels_of_one_stone() {
   tt::Scene scene;
   scene.add_box(Eigen::Vector3d(0.5, 0.0, -0.5), Eigen::Vector3d(0.075, 0.075, 0.5));
   scene.build();
-  // The camera 0.337 m above and behind it: the stone sits in the middle of the view.
   const math::Pose cam = tt::go2_camera(math::Pose{math::Quat::Identity(), Eigen::Vector3d(-0.117, 0.0, 0.287)});
   auto floor = std::make_unique<msg::EgocanFloorImage>();
   tt::render_floor(scene, cam, {cam}, tt::FloorOptions{}, *floor);
   SuperpixelsConfig scfg;
   scfg.default_ground = false;
   scfg.k_des = 250;  // several superpixels on the stone
-  Superpixels sp(scfg);
-  sp.update(*floor);
+  auto sp = std::make_unique<Superpixels>(scfg);
+  sp->update(*floor);
+  return sp;
+}
+
+TEST(ConvexRegions, InsetKeepsRealEdgesAwayAndInternalEdgesShared) {
+  const std::unique_ptr<Superpixels> stone = superpixels_of_one_stone();
+  const Superpixels& sp = *stone;
   ASSERT_GE(sp.segment_count(), 3u);
   for (const float inset : {0.0f, 0.03f}) {
     RegionsConfig rcfg;
@@ -209,19 +215,10 @@ TEST(ConvexRegions, InsetKeepsRealEdgesAwayAndInternalEdgesShared) {
 }
 
 TEST(ConvexRegions, EdgeClearanceCountsTheRealEdgesOnly) {
-  // The isolated 0.15 m stone of the test above, tiled by several superpixels: a region's edge
-  // clearance is its origin's distance to the stone's rim, however near its internal edges lie.
-  tt::Scene scene;
-  scene.add_box(Eigen::Vector3d(0.5, 0.0, -0.5), Eigen::Vector3d(0.075, 0.075, 0.5));
-  scene.build();
-  const math::Pose cam = tt::go2_camera(math::Pose{math::Quat::Identity(), Eigen::Vector3d(-0.117, 0.0, 0.287)});
-  auto floor = std::make_unique<msg::EgocanFloorImage>();
-  tt::render_floor(scene, cam, {cam}, tt::FloorOptions{}, *floor);
-  SuperpixelsConfig scfg;
-  scfg.default_ground = false;
-  scfg.k_des = 250;
-  Superpixels sp(scfg);
-  sp.update(*floor);
+  // A region's edge clearance on the stone is its origin's distance to the stone's rim, however
+  // near its internal edges lie.
+  const std::unique_ptr<Superpixels> stone = superpixels_of_one_stone();
+  const Superpixels& sp = *stone;
   ConvexRegions cr(RegionsConfig{});
   auto out = std::make_unique<msg::PlanarRegions>();
   cr.convexify(sp, *out);

@@ -497,6 +497,17 @@ TEST(FootholdSearch, NonSteppableRegionsAreNeverUsed) {
   EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");  // checks labels
 }
 
+// Touchdowns of the plan (stances after the first) on any of the regions `ids`.
+int touchdowns_on(const msg::FootholdPlan& plan, const std::vector<std::uint32_t>& ids) {
+  int n = 0;
+  for (std::uint32_t k = 1; k < plan.count; ++k) {
+    for (std::size_t leg = 0; leg < 4; ++leg) {
+      if (std::find(ids.begin(), ids.end(), plan.stances[k].region[leg]) != ids.end()) ++n;
+    }
+  }
+  return n;
+}
+
 // One feasibility model with the swing TO: a touchdown region whose pose lies closer to its
 // boundary than min_clearance (the TO's margin) is never planned on.
 TEST(FootholdSearch, RegionsTooSmallForTheClearanceAreNeverUsed) {
@@ -511,15 +522,6 @@ TEST(FootholdSearch, RegionsTooSmallForTheClearanceAreNeverUsed) {
       }
     }
     return ids;
-  };
-  auto touchdowns_on = [](const msg::FootholdPlan& plan, const std::vector<std::uint32_t>& ids) {
-    int n = 0;
-    for (std::uint32_t k = 1; k < plan.count; ++k) {
-      for (std::size_t leg = 0; leg < 4; ++leg) {
-        if (std::find(ids.begin(), ids.end(), plan.stances[k].region[leg]) != ids.end()) ++n;
-      }
-    }
-    return n;
   };
   for (const double clearance : {0.0, 0.03}) {
     Flat f;
@@ -546,15 +548,6 @@ TEST(FootholdSearch, RegionsTooSmallForTheClearanceAreNeverUsed) {
 // cost applies and stepped on where it does not; the checker's independent edge weight agrees.
 TEST(FootholdSearch, ClearanceCostKeepsTouchdownsOffRealEdges) {
   std::vector<std::uint32_t> ids;
-  auto touchdowns_on_band = [&ids](const msg::FootholdPlan& plan) {
-    int n = 0;
-    for (std::uint32_t k = 1; k < plan.count; ++k) {
-      for (std::size_t leg = 0; leg < 4; ++leg) {
-        if (std::find(ids.begin(), ids.end(), plan.stances[k].region[leg]) != ids.end()) ++n;
-      }
-    }
-    return n;
-  };
   for (const double cost : {0.0, 2.0}) {
     Flat f;
     ids.clear();
@@ -576,9 +569,9 @@ TEST(FootholdSearch, ClearanceCostKeepsTouchdownsOffRealEdges) {
     ASSERT_EQ(rep.error, "");
     EXPECT_NEAR(rep.cost, s.stats().plan_cost, 1e-9);
     if (cost > 0.0) {
-      EXPECT_EQ(touchdowns_on_band(plan), 0);
+      EXPECT_EQ(touchdowns_on(plan, ids), 0);
     } else {
-      EXPECT_GT(touchdowns_on_band(plan), 0) << "the band lies across the straight line: without the cost it is used";
+      EXPECT_GT(touchdowns_on(plan, ids), 0) << "the band lies across the straight line: without the cost it is used";
     }
   }
 }
