@@ -714,6 +714,7 @@ ConstraintViolation worst_violation(const SrbdModel& model, const SwingToConfig&
                                     const std::array<StateVector, kKnots + 1>& x, const std::array<InputVector, kKnots>& u) {
   ConstraintViolation w;
   auto note = [&w](double v, const char* what, int knot, int leg, int joint) {
+    if (std::isnan(v)) v = std::numeric_limits<double>::infinity();  // a NaN never passes the re-check
     if (v > w.value) w = ConstraintViolation{v, what, knot, leg, joint};
   };
   note((x[0] - p.x_init).cwiseAbs().maxCoeff(), "initial state", 0, -1, -1);

@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -399,6 +400,11 @@ TEST(SwingToFailures, WorstViolationNamesTheConstraint) {
   EXPECT_EQ(w.knot, mid);
   EXPECT_EQ(w.leg, static_cast<int>(swing_leg));
   EXPECT_EQ(w.joint, -1);
+  // A NaN anywhere (here a force of a stance foot) is an infinite violation, never a pass.
+  x = solved->x;
+  u = solved->u;
+  u[5](kIdxForce + 3 * static_cast<int>((swing_leg + 1) % 4)) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isinf(max_violation(rb.srbd, cfg, *p, x, u)));
   // Nothing violated: said so.
   EXPECT_EQ(to_string(ConstraintViolation{}), "no constraint violated");
 }
