@@ -298,6 +298,11 @@ struct MpcLegPlan {
     double liftoff = 0, touchdown = 0;  // s
     Vec3f target{};                     // touchdown foot centre, world
     Vec3f normal{0, 0, 1};              // surface normal at the touchdown
+    // The planned swing foot trajectory (control/swing's SwingTrajectory::through_apex): from
+    // `lift` (foot centre at lift-off, world) to `target`, its apex height (world z) reached at
+    // `apex_fraction` of the swing, arriving at `touchdown_speed` (m/s, downward).
+    Vec3f lift{};
+    double apex = 0, apex_fraction = 0.5, touchdown_speed = 0;
   };
   std::uint32_t count = 0;
   std::array<Swing, kMaxMpcSwings> swing{};
@@ -312,6 +317,9 @@ struct MpcSolution {
   std::array<std::array<double, kInputDim>, kMaxMpcKnots> u{};
   std::array<std::array<bool, kLegs>, kMaxMpcKnots> contact{};
   std::array<MpcLegPlan, kLegs> legs{};
+  // The WBC's swing-foot targets: the planned swing trajectories of `legs` (true) or the feet
+  // of x, u (false); control/mpc's MpcConfig::swing_from_solution.
+  bool track_planned_swings = false;
   bool valid = false;
 };
 

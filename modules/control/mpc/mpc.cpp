@@ -167,6 +167,7 @@ void CentroidalMpc::plan_footholds(double t0, const GaitSchedule& gait) noexcept
       }
       ph.normal = Eigen::Vector3d::UnitZ();
       ph.region = -1;
+      ph.foothold = ground + m.foot_radius * ph.normal;
       td_halfspaces_[i][plan.count] = 0;
       if (regions_ != nullptr) {
         const RegionSnap s = snap_to_regions(*regions_, ground, cfg_.footholds);
@@ -181,6 +182,7 @@ void CentroidalMpc::plan_footholds(double t0, const GaitSchedule& gait) noexcept
         }
       }
       ph.target = ground + m.foot_radius * ph.normal;
+      if (!reference_mode_) ph.foothold = ph.target;
       double terrain = -std::numeric_limits<double>::infinity();  // as a foot-centre height
       if (terrain_ != nullptr) {
         terrain = terrain_->highest_between(lift, ph.target) + m.foot_radius;
@@ -222,6 +224,7 @@ void CentroidalMpc::build_references(double t0, const GaitSchedule& gait) noexce
       int ph = -1;
       foot[i] = planned_foot(i, t, swing, ph);
       kd.halfspaces[i] = 0;
+      kd.has_foothold[i] = false;
       kd.normal[i] = Eigen::Vector3d::UnitZ();
       if (swing) {
         const SwingPlan::Phase& p = plan_[i].phase[uz(ph)];
@@ -237,6 +240,8 @@ void CentroidalMpc::build_references(double t0, const GaitSchedule& gait) noexce
         ground[i] = foot[i].z() - m.foot_radius;
         if (ph >= 0) {
           kd.normal[i] = plan_[i].phase[uz(ph)].normal;
+          kd.has_foothold[i] = kd.contact[i];
+          kd.foothold[i] = plan_[i].phase[uz(ph)].foothold;
           const std::uint8_t nh = td_halfspaces_[i][uz(ph)];
           if (kd.contact[i] && nh > 0) {
             kd.halfspaces[i] = nh;
@@ -407,27 +412,21 @@ void CentroidalMpc::publish(const msg::BaseState& state) noexcept {
       leg.swing[j].touchdown = p.phase[j].touchdown;
       put(leg.swing[j].target, p.phase[j].target);
       put(leg.swing[j].normal, p.phase[j].normal);
+      const SwingTrajectory& tr = p.phase[j].trajectory;
+      put(leg.swing[j].lift, tr.liftoff());
+      leg.swing[j].apex = tr.apex_z();
+      leg.swing[j].apex_fraction = tr.apex_fraction();
+      leg.swing[j].touchdown_speed = tr.touchdown_speed();
     }
     put(leg.stance, p.stance);
     put(leg.stance_normal, p.stance_normal);
   }
+  solution_.track_planned_swings = !cfg_.swing_from_solution;
   solution_.valid = true;
 }
 
 void CentroidalMpc::wbc_reference(double t, WbcReference& out) const noexcept {
-  if (!warm_ || !sample_wbc_reference(ocp_->model(), solution_, t, out) || cfg_.swing_from_solution) return;
-  for (std::size_t i = 0; i < msg::kLegs; ++i) {  // swing feet on the planned trajectories instead
-    if (out.contact[i]) continue;
-    bool swing = false;
-    int ph = -1;
-    planned_foot(i, t, swing, ph);
-    if (!swing || ph < 0) continue;
-    const SwingPlan::Phase& phase = plan_[i].phase[uz(ph)];
-    const SwingSample smp = phase.trajectory.at(t - phase.liftoff);
-    out.foot_position[i] = smp.position;
-    out.foot_velocity[i] = smp.velocity;
-    out.foot_acceleration[i] = smp.acceleration;
-  }
+  if (warm_) sample_wbc_reference(ocp_->model(), solution_, t, out);
 }
 
 }  // namespace quadpips::control::mpc

@@ -72,6 +72,10 @@ struct SwingPlan {
     double liftoff = 0.0, touchdown = 0.0;  // s
     SwingTrajectory trajectory;             // foot centre, from lift-off
     Eigen::Vector3d target = Eigen::Vector3d::Zero();  // touchdown foot centre (world)
+    // The foothold the OCP's foothold term pulls the touchdown to (OcpWeights::foothold): the
+    // reference's own foothold when following a reference (the planner's, before the snap into
+    // a region shrunk by the margin moves it), else the target.
+    Eigen::Vector3d foothold = Eigen::Vector3d::Zero();
     Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
     int region = -1;                        // index into the regions given, -1: none
   };

@@ -364,14 +364,26 @@ double CentroidalOcp::state_barriers(int k, const StateVector& x, StateVector* g
     }
   }
   bool any = false;
-  for (int i = 0; i < kLegs; ++i) any = any || (kd.contact[uz(i)] && kd.halfspaces[uz(i)] > 0);
+  for (int i = 0; i < kLegs; ++i) {
+    any = any || (kd.contact[uz(i)] && (kd.halfspaces[uz(i)] > 0 || (w_.foothold > 0.0 && kd.has_foothold[uz(i)])));
+  }
   if (any) {
     Cache c;
     fill_cache(model_, x, grad != nullptr, c);
     Eigen::Matrix<double, 3, kNx> Px;
     for (int i = 0; i < kLegs; ++i) {
-      if (!kd.contact[uz(i)] || kd.halfspaces[uz(i)] == 0) continue;
+      const bool foothold = w_.foothold > 0.0 && kd.has_foothold[uz(i)];
+      if (!kd.contact[uz(i)] || (kd.halfspaces[uz(i)] == 0 && !foothold)) continue;
       const Eigen::Vector3d p = foot_position(c, x, i, grad != nullptr ? &Px : nullptr);
+      if (foothold) {  // 0.5 w |p_xy - t_xy|^2, Gauss-Newton Hessian (exact: the residual is linear in p)
+        const Eigen::Vector2d e = (p - kd.foothold[uz(i)]).head<2>();
+        cost += 0.5 * w_.foothold * e.squaredNorm();
+        if (grad != nullptr) {
+          const auto Pxy = Px.topRows<2>();
+          grad->noalias() += dt_ * w_.foothold * Pxy.transpose() * e;
+          hess->noalias() += dt_ * w_.foothold * Pxy.transpose() * Pxy;
+        }
+      }
       for (std::size_t h = 0; h < kd.halfspaces[uz(i)]; ++h) {
         const Eigen::Vector4d& a = kd.halfspace[uz(i)][h];
         relaxed_barrier(a.head<3>().dot(p) + a(3), w_.region_mu, w_.region_delta, b, d1, d2);

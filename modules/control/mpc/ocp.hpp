@@ -22,8 +22,10 @@
 //   d/dt q_j = q_j-dot
 // discretised with explicit Euler, x_{k+1} = x_k + dt f(x_k, u_k) (the same for the oracle).
 //
-// Cost (Sec. V-D): sum_k dt [ 1/2 |x_k - x_ref|^2_Q + 1/2 |u_k - u_ref|^2_R + barriers ]
-//                  + 1/2 |x_N - x_ref|^2_Qf + dt barriers(x_N)
+// Cost (Sec. V-D): sum_k dt [ 1/2 |x_k - x_ref|^2_Q + 1/2 |u_k - u_ref|^2_R + barriers + footholds ]
+//                  + 1/2 |x_N - x_ref|^2_Qf + dt (barriers + footholds)(x_N)
+//   footholds (ours, OcpWeights::foothold): 1/2 w |p_i,xy - t_i,xy|^2 on each stance foot after a
+//   planned touchdown t_i inside the horizon.
 // Equality constraints (per knot, hard):
 //   stance foot: foot velocity = 0 (3);  swing foot: f_i = 0 (3) and
 //   v_i,z = v_z,ref + k_z (z_ref - p_i,z) (1), the swing trajectory's height.
@@ -152,6 +154,11 @@ struct OcpWeights {
   double region_mu = 0.5, region_delta = 0.01;         // touchdown half-spaces (m)
   double joint_limit_margin = 0.05;  // rad inside the URDF limits
   double swing_height_gain = 20.0;   // k_z of the swing height constraint, 1/s
+  // Foothold tracking (ours): at stance knots after a planned touchdown, 0.5 w |p_xy - t_xy|^2 on
+  // the foot centre's horizontal distance from its planned foothold (1/m^2, times dt as every
+  // stage term), so that the swing lands where the planner put it. 0: off (the feet land where the
+  // joint and foot-velocity costs let them).
+  double foothold = 0.0;
 };
 
 // What the reference builder gives each knot (k = 0..N, time t0 + k dt).
@@ -164,6 +171,10 @@ struct KnotData {
   // Touchdown region half-spaces a' p + b >= 0 on the foot centre (world), stance knots only.
   std::array<std::array<Eigen::Vector4d, kMaxHalfspaces>, kLegs> halfspace{};
   std::array<std::uint8_t, kLegs> halfspaces{};
+  // Stance knots after a planned touchdown: the foothold (foot centre, world) the foot should
+  // stand on (OcpWeights::foothold).
+  std::array<Eigen::Vector3d, kLegs> foothold{};
+  std::array<bool, kLegs> has_foothold{};
 };
 
 // The quadratic model of one knot (Gauss-Newton Hessians of the barriers).

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "control/swing/swing.hpp"
+
 namespace quadpips::control::mpc {
 
 namespace {
@@ -11,21 +13,22 @@ constexpr std::size_t uz(int i) { return static_cast<std::size_t>(i); }
 
 Eigen::Vector3d vec(const msg::Vec3f& a) { return {a[0], a[1], a[2]}; }
 
-// Whether leg `plan` swings at t, and where its foot stands otherwise: the target of the last
-// touchdown before t, or its stance before the first swing.
-bool in_swing(const msg::MpcLegPlan& plan, double t, Eigen::Vector3d& stance, Eigen::Vector3d& normal) {
+// The swing of leg `plan` in progress at t (null when none), and where its foot stands
+// otherwise: the target of the last touchdown before t, or its stance before the first swing.
+const msg::MpcLegPlan::Swing* in_swing(const msg::MpcLegPlan& plan, double t, Eigen::Vector3d& stance,
+                                       Eigen::Vector3d& normal) {
   stance = vec(plan.stance);
   normal = vec(plan.stance_normal);
   const std::uint32_t n = std::min<std::uint32_t>(plan.count, msg::kMaxMpcSwings);
   for (std::uint32_t j = 0; j < n; ++j) {
     const msg::MpcLegPlan::Swing& s = plan.swing[j];
-    if (t >= s.liftoff && t < s.touchdown) return true;
+    if (t >= s.liftoff && t < s.touchdown) return &s;
     if (t >= s.touchdown) {
       stance = vec(s.target);
       normal = vec(s.normal);
     }
   }
-  return false;
+  return nullptr;
 }
 
 }  // namespace
@@ -56,10 +59,19 @@ bool sample_wbc_reference(const SrbdModel& m, const msg::MpcSolution& sol, doubl
   int stance = 0;
   for (std::size_t i = 0; i < msg::kLegs; ++i) {
     Eigen::Vector3d p, normal;
-    const bool swing = in_swing(sol.legs[i], t, p, normal);
-    out.contact[i] = !swing;
-    stance += swing ? 0 : 1;
-    if (swing) {
+    const msg::MpcLegPlan::Swing* swing = in_swing(sol.legs[i], t, p, normal);
+    out.contact[i] = swing == nullptr;
+    stance += swing != nullptr ? 0 : 1;
+    if (swing != nullptr && sol.track_planned_swings) {
+      const SwingSample planned =
+          SwingTrajectory::through_apex(vec(swing->lift), vec(swing->target), swing->touchdown - swing->liftoff,
+                                        swing->apex, swing->apex_fraction, swing->touchdown_speed)
+              .at(t - swing->liftoff);
+      out.foot_position[i] = planned.position;
+      out.foot_velocity[i] = planned.velocity;
+      out.foot_acceleration[i] = planned.acceleration;
+      out.surface_normal[i] = Eigen::Vector3d::UnitZ();
+    } else if (swing != nullptr) {
       out.foot_position[i] = (1.0 - a) * pf0[i] + a * pf1[i];
       out.foot_velocity[i] = (1.0 - a) * vf0[i] + a * vf1[i];
       out.foot_acceleration[i] = (vf1[i] - vf0[i]) / dt;

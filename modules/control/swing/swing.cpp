@@ -40,6 +40,19 @@ SwingTrajectory::SwingTrajectory(const Eigen::Vector3d& liftoff, const Eigen::Ve
   ta_ = std::clamp(cfg.apex_fraction, 0.1, 0.9) * T_;
 }
 
+SwingTrajectory SwingTrajectory::through_apex(const Eigen::Vector3d& liftoff, const Eigen::Vector3d& touchdown,
+                                              double duration, double apex_z, double apex_fraction,
+                                              double touchdown_speed) noexcept {
+  SwingTrajectory s;
+  s.p0_ = liftoff;
+  s.p1_ = touchdown;
+  s.T_ = std::max(duration, 1e-3);
+  s.apex_ = apex_z;
+  s.ta_ = std::clamp(apex_fraction, 0.1, 0.9) * s.T_;
+  s.vd_ = touchdown_speed;
+  return s;
+}
+
 SwingSample SwingTrajectory::at(double t) const noexcept {
   t = std::clamp(t, 0.0, T_);
   SwingSample out;

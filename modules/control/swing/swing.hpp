@@ -29,11 +29,18 @@ class SwingTrajectory {
   // the planar regions under the straight line; pass -inf when unknown.
   SwingTrajectory(const Eigen::Vector3d& liftoff, const Eigen::Vector3d& touchdown, double duration,
                   double terrain_max_z, const SwingConfig& cfg);
+  // The same trajectory from its apex (world z) instead of the terrain: what a copy of a
+  // planned swing needs (the MPC's solution message carries these, the WBC rebuilds the swing).
+  static SwingTrajectory through_apex(const Eigen::Vector3d& liftoff, const Eigen::Vector3d& touchdown, double duration,
+                                      double apex_z, double apex_fraction, double touchdown_speed) noexcept;
 
   // Sample at time t since lift-off (clamped to [0, duration]).
   SwingSample at(double t) const noexcept;
   double duration() const { return T_; }
   double apex_z() const { return apex_; }
+  const Eigen::Vector3d& liftoff() const { return p0_; }
+  double apex_fraction() const { return ta_ / T_; }
+  double touchdown_speed() const { return vd_; }
 
  private:
   Eigen::Vector3d p0_ = Eigen::Vector3d::Zero(), p1_ = Eigen::Vector3d::Zero();

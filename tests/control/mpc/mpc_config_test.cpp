@@ -53,8 +53,29 @@ TEST(MpcConfigFile, BadFilesNameTheKey) {
   EXPECT_NE(unknown.find("gain"), std::string::npos) << unknown;
   const std::string clearance = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n      iterations: 1\n      swing_clearance: -0.1\n");
   EXPECT_NE(clearance.find("robots.anymal_c.mpc.swing_clearance"), std::string::npos) << clearance;
+  const std::string planned = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n      iterations: 1\n      track_planned_swings: 2\n");
+  EXPECT_NE(planned.find("robots.anymal_c.mpc.track_planned_swings"), std::string::npos) << planned;
   const std::string missing = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n");
   EXPECT_NE(missing.find("iterations"), std::string::npos) << missing;
+}
+
+TEST(MpcConfigFile, TrackPlannedSwingsChoosesTheWbcsSwingTargets) {
+  const auto load = [](const std::string& line) {
+    return load_mpc_config(write("control_swings.yaml", "robots:\n  go2:\n    mpc:\n      friction: 0.3\n      iterations: 1\n" + line), "go2");
+  };
+  EXPECT_FALSE(load("      track_planned_swings: true\n").swing_from_solution);
+  EXPECT_TRUE(load("      track_planned_swings: false\n").swing_from_solution);
+  EXPECT_EQ(load("").swing_from_solution, MpcConfig{}.swing_from_solution) << "not given: the default";
+}
+
+TEST(MpcConfigFile, FootholdWeightGoesToTheOcp) {
+  const auto text = [](const std::string& line) {
+    return "robots:\n  go2:\n    mpc:\n      friction: 0.3\n      iterations: 1\n" + line;
+  };
+  EXPECT_DOUBLE_EQ(load_mpc_config(write("control_foothold.yaml", text("      foothold_weight: 5000\n")), "go2").weights.foothold, 5000.0);
+  EXPECT_DOUBLE_EQ(load_mpc_config(write("control_foothold.yaml", text("")), "go2").weights.foothold, OcpWeights{}.foothold);
+  const std::string bad = load_error(text("      foothold_weight: -1\n"), "go2");
+  EXPECT_NE(bad.find("robots.go2.mpc.foothold_weight"), std::string::npos) << bad;
 }
 
 TEST(MpcConfigFile, StateWeightsGoToTheirSlotsOfQ) {

@@ -152,17 +152,22 @@ TEST_P(OcpOnRobot, DynamicsJacobiansMatchFiniteDifferences) {
 
 // Stage k of a trot instance: dynamics, equality and cost derivatives against differences.
 TEST_P(OcpOnRobot, StageDerivativesMatchFiniteDifferences) {
-  TrotInstance inst(GetParam(), 0.4);
+  MpcConfig cfg;
+  cfg.weights.foothold = 80.0;
+  TrotInstance inst(GetParam(), 0.4, cfg);
   CentroidalOcp& ocp = inst.mpc->ocp();
   const SrbdModel& m = ocp.model();
   std::mt19937 rng(7);
-  // Give some knots touchdown half-spaces so that the region barrier is exercised.
+  // Give some knots touchdown half-spaces and footholds so that the region barrier and the
+  // foothold term are exercised.
   for (int k : {5, 20, 40, ocp.knots()}) {
     auto& kd = ocp.data()[uz(k)];
     for (int i = 0; i < kLegs; ++i) {
       kd.halfspaces[uz(i)] = 2;
       kd.halfspace[uz(i)][0] = Eigen::Vector4d(0.6, 0.8, 0.0, 0.3);
       kd.halfspace[uz(i)][1] = Eigen::Vector4d(-1.0, 0.0, 0.0, 0.5);
+      kd.has_foothold[uz(i)] = true;
+      kd.foothold[uz(i)] = Eigen::Vector3d(0.3 - 0.2 * i, 0.1 * i - 0.15, 0.02);
     }
   }
   for (int k : {0, 5, 12, 20, 33, 40, ocp.knots() - 1}) {
@@ -226,6 +231,38 @@ TEST_P(OcpOnRobot, StageDerivativesMatchFiniteDifferences) {
     const double d = (ocp.terminal(xp, nullptr, nullptr) - ocp.terminal(xm, nullptr, nullptr)) / 2e-6;
     EXPECT_NEAR(grad(c), d, 1e-5 * (1 + std::fabs(d)));
   }
+}
+
+// The foothold term (OcpWeights::foothold) brings the planned touchdowns onto their footholds:
+// the feet of x*, u* at the first stance knot after each swing of the horizon lie nearer the
+// planned footholds with it than without it.
+TEST_P(OcpOnRobot, FootholdTermLandsTheSolutionsSwingsOnTheirFootholds) {
+  const auto touchdown_error = [&](double weight) {
+    MpcConfig cfg;
+    cfg.weights.foothold = weight;
+    TrotInstance inst(GetParam(), 0.6, cfg);
+    inst.mpc->step(inst.state, inst.gait);
+    const CentroidalOcp& ocp = inst.mpc->ocp();
+    const auto& x = inst.mpc->solver().x();
+    const auto& u = inst.mpc->solver().u();
+    double sum = 0.0;
+    int n = 0;
+    for (int k = 1; k < ocp.knots(); ++k) {
+      const KnotData& kd = ocp.data()[uz(k)];
+      const KnotData& before = ocp.data()[uz(k - 1)];
+      std::array<Eigen::Vector3d, kLegs> feet;
+      ocp.model().feet(x[uz(k)], u[uz(k)], feet, nullptr);
+      for (int i = 0; i < kLegs; ++i) {
+        if (!kd.contact[uz(i)] || before.contact[uz(i)] || !kd.has_foothold[uz(i)]) continue;  // touchdown knots
+        sum += (feet[uz(i)] - kd.foothold[uz(i)]).head<2>().norm();
+        ++n;
+      }
+    }
+    EXPECT_GE(n, 4) << "the horizon holds a touchdown of every leg";
+    return sum / std::max(n, 1);
+  };
+  const double off = touchdown_error(0.0), on = touchdown_error(5000.0);
+  EXPECT_LT(on, 0.25 * off) << "mean touchdown distance from the footholds, on " << on << " m, off " << off << " m";
 }
 
 // The SQP run to convergence and Ipopt on the same discretised problem reach the same optimum.

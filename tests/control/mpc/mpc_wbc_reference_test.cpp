@@ -76,6 +76,49 @@ TEST_P(WbcReferenceOnRobot, ContactsSwitchAtTheGaitsTimesAndStanceFeetStayPut) {
   EXPECT_EQ(untouched.base_position, Eigen::Vector3d(1, 2, 3));
 }
 
+TEST_P(WbcReferenceOnRobot, PlannedSwingsAreTrackedFromTheMessageAndEndOnTheirTargets) {
+  // MpcConfig::swing_from_solution false: the swing feet follow the MPC's planned swing
+  // trajectories (lift-off to the planned foothold), which the published message carries, so the
+  // 1 kHz task tracks a swing that ends on its foothold whatever x*, u* do.
+  MpcConfig cfg;
+  cfg.swing_from_solution = false;
+  testing::TrotInstance inst(GetParam(), 0.4, cfg);
+  const msg::MpcSolution& sol = inst.mpc->step(inst.state, inst.gait);
+  ASSERT_TRUE(sol.track_planned_swings);
+  const SrbdModel& m = inst.mpc->srbd();
+  int swings = 0;
+  for (std::size_t i = 0; i < msg::kLegs; ++i) {
+    const SwingPlan& plan = inst.mpc->plan()[i];
+    for (std::size_t j = 0; j < plan.count; ++j) {
+      const SwingPlan::Phase& ph = plan.phase[j];
+      for (double u : {0.0, 0.25, 0.5, 0.75, 0.999}) {
+        const double t = ph.liftoff + u * (ph.touchdown - ph.liftoff) + 1e-9;
+        if (t > to_seconds(sol.t_sample) + sol.dt * static_cast<double>(sol.count - 1)) continue;
+        WbcReference r;
+        ASSERT_TRUE(sample_wbc_reference(m, sol, t, r));
+        ASSERT_FALSE(r.contact[i]) << "leg " << i << " t " << t;
+        const SwingSample want = ph.trajectory.at(t - ph.liftoff);
+        EXPECT_LT((r.foot_position[i] - want.position).norm(), 1e-9) << "leg " << i << " t " << t;
+        EXPECT_LT((r.foot_velocity[i] - want.velocity).norm(), 1e-9) << "leg " << i << " t " << t;
+        if (u > 0.99) {
+          EXPECT_LT((r.foot_position[i] - ph.target).norm(), 1e-4) << "lands on its foothold, leg " << i;
+        }
+      }
+      ++swings;
+    }
+  }
+  EXPECT_GE(swings, 4) << "a trot's horizon swings every leg";
+  // The same solution marked for the feet of x*, u* gives another swing foot mid-swing.
+  msg::MpcSolution from_solution = sol;
+  from_solution.track_planned_swings = false;
+  const SwingPlan::Phase& first = inst.mpc->plan()[0].phase[0];
+  const double mid = 0.5 * (first.liftoff + first.touchdown);
+  WbcReference a, b;
+  ASSERT_TRUE(sample_wbc_reference(m, sol, mid, a));
+  ASSERT_TRUE(sample_wbc_reference(m, from_solution, mid, b));
+  EXPECT_GT((a.foot_position[0] - b.foot_position[0]).norm(), 1e-6);
+}
+
 INSTANTIATE_TEST_SUITE_P(Robots, WbcReferenceOnRobot, ::testing::Values("go2", "anymal_c"));
 
 }  // namespace

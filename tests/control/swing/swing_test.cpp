@@ -48,6 +48,24 @@ TEST(Swing, TouchdownSpeedAndDerivativesMatchFiniteDifferences) {
   EXPECT_LT((s.at(ta - 1e-7).velocity - s.at(ta + 1e-7).velocity).norm(), 1e-4);
 }
 
+TEST(Swing, ThroughItsApexRebuildsTheSameTrajectory) {
+  // What a copy of a planned swing carries (lift-off, touchdown, duration, apex, its timing and
+  // the touchdown speed) gives the planned trajectory back, sample for sample.
+  SwingConfig cfg;
+  cfg.touchdown_speed = 0.2;
+  cfg.apex_fraction = 0.4;
+  const SwingTrajectory planned(Eigen::Vector3d(0.1, 0.0, 0.03), Eigen::Vector3d(0.4, 0.05, 0.1), 0.36, 0.2, cfg);
+  const SwingTrajectory copy = SwingTrajectory::through_apex(planned.liftoff(), planned.at(0.36).position, 0.36,
+                                                             planned.apex_z(), planned.apex_fraction(),
+                                                             planned.touchdown_speed());
+  for (double t = 0.0; t <= 0.36; t += 0.009) {
+    EXPECT_LT((copy.at(t).position - planned.at(t).position).norm(), 1e-12) << t;
+    EXPECT_LT((copy.at(t).velocity - planned.at(t).velocity).norm(), 1e-9) << t;
+    EXPECT_LT((copy.at(t).acceleration - planned.at(t).acceleration).norm(), 1e-7) << t;
+  }
+  EXPECT_NEAR(planned.apex_z(), 0.2 + cfg.clearance, 1e-12);
+}
+
 TEST(Swing, QuinticBlendBoundaryConditions) {
   double s, ds, dds;
   quintic_blend(0.0, s, ds, dds);
