@@ -375,7 +375,7 @@ double CentroidalOcp::state_barriers(int k, const StateVector& x, StateVector* g
       const bool foothold = w_.foothold > 0.0 && kd.has_foothold[uz(i)];
       if (!kd.contact[uz(i)] || (kd.halfspaces[uz(i)] == 0 && !foothold)) continue;
       const Eigen::Vector3d p = foot_position(c, x, i, grad != nullptr ? &Px : nullptr);
-      if (foothold) {  // 0.5 w |p_xy - t_xy|^2, Gauss-Newton Hessian (exact: the residual is linear in p)
+      if (foothold) {  // 0.5 w |p_xy - t_xy|^2 with its Gauss-Newton Hessian, as the barriers
         const Eigen::Vector2d e = (p - kd.foothold[uz(i)]).head<2>();
         cost += 0.5 * w_.foothold * e.squaredNorm();
         if (grad != nullptr) {
