@@ -154,7 +154,7 @@ void add_run(CLI::App& app, int& exit_code) {
     std::printf("%s\n%s", r.summary.c_str(), r.timing_table.c_str());
     if (!sc.report_dir.empty()) {
       stack->write_report(sc.report_dir);
-      std::printf("report written to %s (trial.json, timing.json, summary.txt%s)\n", sc.report_dir.c_str(), sc.trace ? ", trace.csv" : "");
+      std::printf("report written to %s (trial.json, timing.json, summary.txt%s)\n", sc.report_dir.c_str(), sc.trace ? ", trace.csv, plans.csv, torso_paths.csv, regions.csv" : "");
     }
     exit_code = (!expect->empty() && r.outcome != *expect) ? 1 : 0;
   });

@@ -27,7 +27,8 @@ void close_checked(std::FILE* f, const std::string& path) {
 
 PlanTrace::PlanTrace(std::size_t capacity) : entries_(capacity) {}
 
-void PlanTrace::record(double t, const msg::FootholdPlan& plan, const msg::TorsoPath& torso) noexcept {
+void PlanTrace::record(double t, const msg::FootholdPlan& plan, const msg::TorsoPath& torso,
+                       const msg::PlanarRegions& regions) noexcept {
   if (size_ >= entries_.size()) {
     ++dropped_;
     return;
@@ -36,9 +37,27 @@ void PlanTrace::record(double t, const msg::FootholdPlan& plan, const msg::Torso
   e.t = t;
   e.plan = plan;
   e.torso = torso;
+  e.n_regions = 0;
+  const std::uint32_t n_stances = std::min<std::uint32_t>(plan.count, static_cast<std::uint32_t>(msg::kMaxStances));
+  const std::uint32_t n_all = std::min<std::uint32_t>(regions.count, static_cast<std::uint32_t>(msg::kMaxRegions));
+  for (std::uint32_t k = 0; k < n_stances; ++k) {
+    for (const std::uint32_t id : plan.stances[k].region) {
+      if (id == msg::kNoRegion) continue;
+      const auto kept_end = e.regions.begin() + e.n_regions;
+      if (std::any_of(e.regions.begin(), kept_end, [id](const msg::PlanarRegion& r) { return r.id == id; })) continue;
+      const auto all_end = regions.regions.begin() + n_all;
+      const auto it = std::find_if(regions.regions.begin(), all_end, [id](const msg::PlanarRegion& r) { return r.id == id; });
+      if (it == all_end) continue;  // a stance kept from an earlier plan, on a region since gone
+      if (e.n_regions >= kRegionsPerPlan) {
+        ++regions_dropped_;
+        continue;
+      }
+      e.regions[e.n_regions++] = *it;
+    }
+  }
 }
 
-void PlanTrace::write_csv(const std::string& plans_csv, const std::string& torso_csv) const {
+void PlanTrace::write_csv(const std::string& plans_csv, const std::string& torso_csv, const std::string& regions_csv) const {
   std::FILE* f = open_for_writing(plans_csv);
   std::fprintf(f, "plan,t,status,continues,stance,torso_x,torso_y,torso_z,torso_yaw");
   for (const char* leg : {"lf", "rf", "lh", "rh"}) {
@@ -74,6 +93,26 @@ void PlanTrace::write_csv(const std::string& plans_csv, const std::string& torso
     }
   }
   close_checked(f, torso_csv);
+
+  f = open_for_writing(regions_csv);
+  std::fprintf(f, "plan,t,region,label,support,area,edge_clearance,origin_x,origin_y,origin_z,normal_x,normal_y,normal_z,vertices\n");
+  for (std::size_t i = 0; i < size_; ++i) {
+    const Entry& e = entries_[i];
+    for (std::uint32_t k = 0; k < e.n_regions; ++k) {
+      const msg::PlanarRegion& r = e.regions[k];
+      const math::Pose w = msg::to_pose(r.world_T_region);
+      std::fprintf(f, "%zu,%.3f,%u,%d,%u,%.5f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,", i, e.t, r.id, static_cast<int>(r.label),
+                   r.support, r.area, r.edge_clearance, w.translation.x(), w.translation.y(), w.translation.z(),
+                   r.normal[0], r.normal[1], r.normal[2]);
+      const std::size_t nv = std::min<std::size_t>(r.n_vertices, msg::kMaxRegionVertices);
+      for (std::size_t v = 0; v < nv; ++v) {
+        const math::Vec3 p = w * math::Vec3(r.boundary[v][0], r.boundary[v][1], 0.0);
+        std::fprintf(f, "%s%.4f %.4f %.4f", v == 0 ? "" : ";", p.x(), p.y(), p.z());
+      }
+      std::fprintf(f, "\n");
+    }
+  }
+  close_checked(f, regions_csv);
 }
 
 }  // namespace quadpips::app

@@ -718,7 +718,7 @@ struct FootholdSearchTask final : Task {
   msg::ReplanRequest request{};
   TimeNs served = -1;  // the newest request planned for
   std::uint64_t skipped = 0;
-  PlanTrace* trace = nullptr;  // `trace:`: every plan and the torso path it searched toward
+  PlanTrace* trace = nullptr;  // `trace:`: every plan, the torso path it searched toward, its regions
   FootholdSearchTask(Channels& c, const planning::FootholdSearchParams& p) : ch(c), search(p) {}
   void step(const TaskContext& c) override {
     if (ch.planar_regions.read(c.read, regions) == kNoLabel || ch.base_state.read(c.read, state) == kNoLabel ||
@@ -735,7 +735,7 @@ struct FootholdSearchTask final : Task {
     const msg::FootholdPlan& plan =
         on_request && request.continuation ? search.continue_from(regions, request, torso) : search.step(regions, state, torso);
     ++plans;
-    if (trace != nullptr) trace->record(to_seconds(c.t_release), plan, torso);
+    if (trace != nullptr) trace->record(to_seconds(c.t_release), plan, torso, regions);
     last_status = plan.status;
     last_count = plan.count;
     ch.foothold_plan.write(plan, c.publish);
@@ -1488,7 +1488,8 @@ void Stack::write_report(const std::string& dir) const {
   if (impl_->trace) impl_->trace->write_csv((std::filesystem::path(dir) / "trace.csv").string());
   if (impl_->plan_trace) {
     impl_->plan_trace->write_csv((std::filesystem::path(dir) / "plans.csv").string(),
-                                 (std::filesystem::path(dir) / "torso_paths.csv").string());
+                                 (std::filesystem::path(dir) / "torso_paths.csv").string(),
+                                 (std::filesystem::path(dir) / "regions.csv").string());
   }
 }
 

@@ -1,6 +1,6 @@
 // app/stack/plan_trace: record() allocates nothing and drops (counting) beyond its capacity;
 // plans.csv has one row per stance with its feet and regions, torso_paths.csv one row per pose
-// of the guiding path; a file that cannot be written is an error that names it.
+// of the guiding path, regions.csv one row per region a plan's feet stand on; a file that cannot be written is an error that names it.
 #include "stack/plan_trace.hpp"
 
 #include <gtest/gtest.h>
@@ -19,7 +19,22 @@ namespace {
 struct Inputs {
   std::unique_ptr<msg::FootholdPlan> plan = std::make_unique<msg::FootholdPlan>();
   std::unique_ptr<msg::TorsoPath> torso = std::make_unique<msg::TorsoPath>();
+  std::unique_ptr<msg::PlanarRegions> regions = std::make_unique<msg::PlanarRegions>();
   Inputs() {
+    // The regions of the plans' feet (below), and 99, on no foot.
+    for (const std::uint32_t id : {99u, 0u, 2u, 3u, 10u, 12u, 13u}) {
+      msg::PlanarRegion& r = regions->regions[regions->count++];
+      r.id = id;
+      r.world_T_region.translation = {static_cast<double>(id), 1.0, 0.1};
+      r.normal = {0.0, 0.0, 1.0};
+      r.n_vertices = 3;
+      r.boundary[0] = {0.0, 0.0};
+      r.boundary[1] = {0.2, 0.0};
+      r.boundary[2] = {0.0, 0.1};
+      r.edge_clearance = 0.025;
+      r.support = 40;
+      r.area = 0.01;
+    }
     plan->status = msg::PlanStatus::kPartial;
     plan->count = 2;
     for (std::uint32_t k = 0; k < 2; ++k) {
@@ -45,7 +60,7 @@ TEST(PlanTrace, RecordsWithoutAllocatingAndDropsBeyondCapacity) {
   PlanTrace trace(2);
   {
     testing::AllocationCounter alloc;
-    for (int i = 0; i < 3; ++i) trace.record(0.05 * i, *in.plan, *in.torso);
+    for (int i = 0; i < 3; ++i) trace.record(0.05 * i, *in.plan, *in.torso, *in.regions);
     if (testing::counts_malloc()) {
       EXPECT_EQ(alloc.count(), 0u);
     }
@@ -57,12 +72,13 @@ TEST(PlanTrace, RecordsWithoutAllocatingAndDropsBeyondCapacity) {
 TEST(PlanTrace, CsvHasEveryStanceAndTorsoPose) {
   const Inputs in;
   PlanTrace trace(4);
-  trace.record(1.25, *in.plan, *in.torso);
+  trace.record(1.25, *in.plan, *in.torso, *in.regions);
   in.plan->count = 1;
   in.torso->count = 0;  // no torso path: the plan's rows only
-  trace.record(1.5, *in.plan, *in.torso);
-  const std::string plans = ::testing::TempDir() + "plans_test.csv", torso = ::testing::TempDir() + "torso_test.csv";
-  trace.write_csv(plans, torso);
+  trace.record(1.5, *in.plan, *in.torso, *in.regions);
+  const std::string plans = ::testing::TempDir() + "plans_test.csv", torso = ::testing::TempDir() + "torso_test.csv",
+                    regions = ::testing::TempDir() + "regions_test.csv";
+  trace.write_csv(plans, torso, regions);
 
   const auto p = testing::read_csv_rows(plans);
   ASSERT_EQ(p.size(), 3u);  // 2 stances + 1
@@ -86,13 +102,29 @@ TEST(PlanTrace, CsvHasEveryStanceAndTorsoPose) {
   EXPECT_EQ(q[2].at("x"), "0.8000");
   EXPECT_EQ(q[2].at("valid"), "1");
   EXPECT_EQ(q[2].at("yaw"), "0.0000");
+
+  // The regions the feet stand on, once per plan in the order the stances name them (RF has
+  // none): plan 0 names 0, 2, 3 then 10, 12, 13; region 99 is on no foot and is left out.
+  const auto r = testing::read_csv_rows(regions);
+  ASSERT_EQ(r.size(), 9u);  // 6 for plan 0, 3 for plan 1 (one stance)
+  EXPECT_EQ(r[0].at("plan"), "0");
+  EXPECT_EQ(r[0].at("region"), "0");
+  EXPECT_EQ(r[1].at("region"), "2");
+  EXPECT_EQ(r[3].at("region"), "10");
+  EXPECT_EQ(r[5].at("region"), "13");
+  EXPECT_EQ(r[6].at("plan"), "1");
+  EXPECT_EQ(r[8].at("region"), "3");
+  EXPECT_EQ(r[3].at("edge_clearance"), "0.0250");
+  EXPECT_EQ(r[3].at("origin_x"), "10.0000");
+  EXPECT_EQ(r[3].at("support"), "40");
+  EXPECT_EQ(r[3].at("vertices"), "10.0000 1.0000 0.1000;10.2000 1.0000 0.1000;10.0000 1.1000 0.1000");
 }
 
 TEST(PlanTrace, UnwritableFileIsNamed) {
   PlanTrace trace(1);
   const std::string path = "/nonexistent-dir/plans.csv";
   try {
-    trace.write_csv(path, ::testing::TempDir() + "torso_unused.csv");
+    trace.write_csv(path, ::testing::TempDir() + "torso_unused.csv", ::testing::TempDir() + "regions_unused.csv");
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
