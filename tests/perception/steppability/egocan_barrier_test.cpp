@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "perception/egocan/egocan.hpp"
 #include "perception/steppability/scene_generator.hpp"
@@ -24,10 +25,9 @@ using testing::capsule_distance;
 using testing::Tally;
 
 // Walks the beam; returns the labels of the floor-cap points on the barriers (summed over frames).
-Tally walk(bool use_network) {
-  const robot::RobotDescription& robot = testing::robot_go2();
+Tally walk(const robot::RobotDescription& robot, const std::string& robot_name, bool use_network) {
   const sim::World world =
-      sim::load_world(testing::source_dir() + "/config/worlds/go2/obstructed_balance_beam.yaml");
+      sim::load_world(testing::source_dir() + "/config/worlds/" + robot_name + "/obstructed_balance_beam.yaml");
   std::vector<const sim::WorldGeom*> barriers;
   for (const auto& g : world.geoms) {
     if (g.name.rfind("barrier", 0) == 0) barriers.push_back(&g);
@@ -47,8 +47,9 @@ Tally walk(bool use_network) {
   auto labels = std::make_unique<msg::LabelImage>();
   Tally t;
   TimeNs time = 0;
+  const double scale = robot_name == "go2" ? 1.0 : 1.0 / 0.6;  // the worlds' robot scale
   for (int k = 0; k <= 16; ++k) {
-    const double x = 0.1 * k;
+    const double x = 0.1 * scale * k;
     const math::Pose world_T_base{math::Quat::Identity(), math::Vec3(x, 0.0, robot.nominal_base_height)};
     const math::Pose world_T_camera = world_T_base * base_T_camera;
     renderer.render(world_T_camera, *raw, *truth);
@@ -80,12 +81,12 @@ Tally walk(bool use_network) {
   return t;
 }
 
-TEST(StepEgocan, ObstructedBalanceBeamBarriersArePassableNotSteppable) {
-  const Tally truth = walk(false);
-  const Tally net = walk(true);
-  std::printf("barrier floor points, ground truth: %zu (passable %.3f, steppable %.3f); network: %zu "
+void check_barriers(const robot::RobotDescription& robot, const std::string& robot_name) {
+  const Tally truth = walk(robot, robot_name, false);
+  const Tally net = walk(robot, robot_name, true);
+  std::printf("%s: barrier floor points, ground truth: %zu (passable %.3f, steppable %.3f); network: %zu "
               "(passable %.3f, steppable %.3f, non-passable %.3f, unknown %.3f)\n",
-              truth.total(), truth.share(msg::Steppability::kPassable), truth.share(msg::Steppability::kSteppable),
+              robot_name.c_str(), truth.total(), truth.share(msg::Steppability::kPassable), truth.share(msg::Steppability::kSteppable),
               net.total(), net.share(msg::Steppability::kPassable), net.share(msg::Steppability::kSteppable),
               net.share(msg::Steppability::kNonPassable), net.share(msg::Steppability::kUnknown));
   // The oracle: the simulator's policy labels the barriers passable.
@@ -95,6 +96,12 @@ TEST(StepEgocan, ObstructedBalanceBeamBarriersArePassableNotSteppable) {
   ASSERT_GT(net.total(), 200u);
   EXPECT_GT(net.share(msg::Steppability::kPassable), 0.6);
   EXPECT_LT(net.share(msg::Steppability::kSteppable), 0.25);
+}
+
+TEST(StepEgocan, ObstructedBalanceBeamBarriersArePassableNotSteppable) { check_barriers(testing::robot_go2(), "go2"); }
+
+TEST(StepEgocan, AnymalCObstructedBalanceBeamBarriersArePassableNotSteppable) {
+  check_barriers(testing::robot_anymal_c(), "anymal_c");
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 #pragma once
-// Shared helpers of the steppability tests: data paths through QUADPIPS_SOURCE_DIR, the Go2, the
+// Shared helpers of the steppability tests: data paths through QUADPIPS_SOURCE_DIR, the Go2 and ANYmal C, the
 // distance to a barrier (a capsule) and a label tally.
 #include <Eigen/Core>
 #include <algorithm>
@@ -19,6 +19,10 @@ namespace quadpips::perception::stepp::testing {
 inline std::string source_dir() { return ::quadpips::testing::source_dir(); }
 inline const robot::RobotDescription& robot_go2() {
   static const robot::RobotDescription r = robot::load_robot(source_dir() + "/config/robots/go2.yaml");
+  return r;
+}
+inline const robot::RobotDescription& robot_anymal_c() {
+  static const robot::RobotDescription r = robot::load_robot(source_dir() + "/config/robots/anymal_c.yaml");
   return r;
 }
 inline std::string fixture_dir(const std::string& set) {
