@@ -203,11 +203,13 @@ FootholdSearchParams FootholdSearchParams::from_config(const config::Node& root,
   p.preferred_clearance = rf.get_double_or("preferred_clearance", 0.0, 0.0, 1.0);
   p.clearance_cost = rf.get_double_or("clearance_cost", 0.0, 0.0, 100.0);
   const config::Node st = rf.at("stance");
-  st.expect_only({"ideal_width", "ideal_length", "max_width_error", "max_length_error"});
+  st.expect_only({"ideal_width", "ideal_length", "max_width_error", "max_narrowing", "max_length_error", "max_shear"});
   p.stance.width = st.get_double("ideal_width", 0.01, 3.0);
   p.stance.length = st.get_double("ideal_length", 0.01, 3.0);
   p.stance.max_width_error = st.get_double("max_width_error", 0.0, 10.0);
   p.stance.max_length_error = st.get_double("max_length_error", 0.0, 10.0);
+  p.stance.max_shear = st.get_double_or("max_shear", 0.0, 0.0, 10.0);
+  p.stance.max_narrowing = st.get_double_or("max_narrowing", -1.0, 0.0, 1.0);
   const config::Node re = rf.at("reachability");
   re.expect_only({"semi_axes", "exponents", "centre"});
   p.reach.semi_axes = re.get_array<3>("semi_axes", 1e-3, 5.0);
@@ -337,9 +339,14 @@ struct FootholdSearch::Impl {
     const Vec3& lh = point[f[kLH]];
     const Vec3& rh = point[f[kRH]];
     const double w_lim = p.stance.max_width_error * p.stance.width;
+    const double n_lim = (p.stance.max_narrowing >= 0.0 ? p.stance.max_narrowing : p.stance.max_width_error) * p.stance.width;
     const double l_lim = p.stance.max_length_error * p.stance.length;
-    return std::abs(y.dot(lf - rf) - p.stance.width) < w_lim && std::abs(y.dot(lh - rh) - p.stance.width) < w_lim &&
-           std::abs(x.dot(lf - lh) - p.stance.length) < l_lim && std::abs(x.dot(rf - rh) - p.stance.length) < l_lim;
+    const double s_lim = p.stance.max_shear > 0.0 ? p.stance.max_shear * p.stance.length
+                                                       : std::numeric_limits<double>::infinity();
+    const auto width_ok = [&](double w) { return w >= p.stance.width ? w - p.stance.width < w_lim : p.stance.width - w < n_lim; };
+    return width_ok(y.dot(lf - rf)) && width_ok(y.dot(lh - rh)) &&
+           std::abs(x.dot(lf - lh) - p.stance.length) < l_lim && std::abs(x.dot(rf - rh) - p.stance.length) < l_lim &&
+           std::abs(x.dot(lf - rf)) < s_lim && std::abs(x.dot(lh - rh)) < s_lim;
   }
 
   // Heading of a nominal torso: its x axis's horizontal direction (rad).

@@ -56,6 +56,8 @@ TEST(FootholdSearchConfig, ReadsBothRobotsAsConfigured) {
   EXPECT_DOUBLE_EQ(g.stance.width, 0.25);
   EXPECT_DOUBLE_EQ(g.stance.length, 0.35);
   EXPECT_DOUBLE_EQ(g.stance.max_width_error, 0.5);
+  EXPECT_DOUBLE_EQ(g.stance.max_shear, 0.0);       // any (the paper)
+  EXPECT_DOUBLE_EQ(g.stance.max_narrowing, -1.0);  // max_width_error's (the paper)
   EXPECT_DOUBLE_EQ(g.reach.semi_axes[0], 0.2);
   EXPECT_DOUBLE_EQ(g.reach.exponents[2], 5.0);
   EXPECT_DOUBLE_EQ(g.reach.centre[2], -0.325);  // ours: centred on the stance's ground (planning.yaml)
@@ -85,6 +87,10 @@ TEST(FootholdSearchConfig, BadFilesNameTheKey) {
   EXPECT_NE(e.find("robots.go2.foothold_search.max_swing_distance"), std::string::npos) << e;
   e = load_error(replace(text, "max_swing_distance: 0.25", "max_swing_distance: 0.25\n      clearance_cost: -1"));
   EXPECT_NE(e.find("robots.go2.foothold_search.clearance_cost"), std::string::npos) << e;
+  e = load_error(replace(text, "max_length_error: 0.5", "max_length_error: 0.5\n        max_shear: -0.1"));
+  EXPECT_NE(e.find("robots.go2.foothold_search.stance.max_shear"), std::string::npos) << e;
+  e = load_error(replace(text, "max_length_error: 0.5", "max_length_error: 0.5\n        max_narrowing: 1.5"));
+  EXPECT_NE(e.find("robots.go2.foothold_search.stance.max_narrowing"), std::string::npos) << e;
   e = load_error(replace(text, "semi_axes: [0.200, 0.150, 0.220]", "semi_axes: [0.2, 0.15]"));
   EXPECT_NE(e.find("semi_axes"), std::string::npos) << e;
   e = load_error(text, "spot");
@@ -707,6 +713,92 @@ TEST(FootholdSearch, TorsosOfADiagonalSwingStayNearTheStanceFeetsLine) {
               worst[1], kBound);
   EXPECT_GT(worst[0], kBound);
   EXPECT_LE(worst[1], kBound + 1e-9);
+}
+
+// The largest lead of a left foot over its right neighbour (front or hind pair) along the
+// stance's heading, relative to l_ideal, over a plan's stances.
+double worst_shear(const msg::PlanarRegions& regions, const FootholdSearchParams& p, const msg::FootholdPlan& plan) {
+  double worst = 0.0;
+  for (std::uint32_t k = 0; k < plan.count; ++k) {
+    const msg::Stance& st = plan.stances[k];
+    check::Torso t;
+    EXPECT_TRUE(check::nominal_torso(regions, st, p, t));
+    const auto foot = [&](std::size_t leg) { return Eigen::Vector3d(st.foot[leg][0], st.foot[leg][1], st.foot[leg][2]); };
+    worst = std::max({worst, std::abs(t.x.dot(foot(0) - foot(1))), std::abs(t.x.dot(foot(2) - foot(3)))});
+  }
+  return worst / p.stance.length;
+}
+
+// stance.max_shear: no stance's left feet lead or trail their right neighbours by more than the
+// bound (the plan checker applies it independently), and A* with it still finds the oracle's
+// optimum.
+TEST(FootholdSearch, StanceShearStaysWithinItsBound) {
+  constexpr double kBound = 0.15;
+  double worst[2] = {0.0, 0.0};
+  for (const bool bounded : {false, true}) {
+    Flat f;
+    f.p.stance.max_shear = bounded ? kBound : 0.0;
+    f.p.max_expansions = 50000;
+    FootholdSearch s(f.p);
+    msg::FootholdPlan plan;
+    plan_checked(f, s, plan);
+    ASSERT_FALSE(HasFatalFailure());
+    worst[bounded] = worst_shear(f.sc->regions, f.p, plan);
+  }
+  std::printf("largest stance shear: %.3f l_ideal unbounded, %.3f bounded at %.3f\n", worst[0], worst[1], kBound);
+  EXPECT_GT(worst[0], kBound);
+  EXPECT_LT(worst[1], kBound + 1e-9);
+}
+
+// The narrowest front or hind width of a plan's stances after the start, relative to w_ideal.
+double narrowest_width(const msg::PlanarRegions& regions, const FootholdSearchParams& p, const msg::FootholdPlan& plan) {
+  double narrowest = INFINITY;
+  for (std::uint32_t k = 1; k < plan.count; ++k) {
+    const msg::Stance& st = plan.stances[k];
+    check::Torso t;
+    EXPECT_TRUE(check::nominal_torso(regions, st, p, t));
+    const auto foot = [&](std::size_t leg) { return Eigen::Vector3d(st.foot[leg][0], st.foot[leg][1], st.foot[leg][2]); };
+    narrowest = std::min({narrowest, t.y.dot(foot(0) - foot(1)), t.y.dot(foot(2) - foot(3))});
+  }
+  return narrowest / p.stance.width;
+}
+
+// stance.max_narrowing: no stance is narrower than the bound allows, though wider ones keep
+// max_width_error (the plan checker applies both independently).
+TEST(FootholdSearch, StanceNarrowingStaysWithinItsBound) {
+  constexpr double kNarrowing = 0.1;
+  double narrowest[2] = {0.0, 0.0};
+  for (const bool bounded : {false, true}) {
+    Flat f;
+    f.p.stance_cost = 0.0;
+    f.p.stance.max_narrowing = bounded ? kNarrowing : -1.0;
+    f.p.max_expansions = 50000;
+    FootholdSearch s(f.p);
+    msg::FootholdPlan plan;
+    plan_checked(f, s, plan);
+    ASSERT_FALSE(HasFatalFailure());
+    narrowest[bounded] = narrowest_width(f.sc->regions, f.p, plan);
+  }
+  std::printf("narrowest stance: %.3f w_ideal with max_width_error %.2f, %.3f with max_narrowing %.2f\n", narrowest[0],
+              Flat().p.stance.max_width_error, narrowest[1], kNarrowing);
+  EXPECT_LT(narrowest[0], 1.0 - kNarrowing);
+  EXPECT_GT(narrowest[1], 1.0 - kNarrowing - 1e-9);
+}
+
+TEST(FootholdSearch, StanceNarrowingRuleEqualsExhaustiveSearch) {
+  const int compared = compare_with_oracle(30, [](FootholdSearchParams& p, std::uint32_t seed) {
+    p.stance.max_narrowing = 0.15;
+    p.gait = seed % 2 == 1 ? Gait::kStaticWalk : Gait::kStandingTrot;
+  });
+  EXPECT_GE(compared, 5);
+}
+
+TEST(FootholdSearch, StanceShearRuleEqualsExhaustiveSearch) {
+  const int compared = compare_with_oracle(40, [](FootholdSearchParams& p, std::uint32_t seed) {
+    p.stance.max_shear = 0.5;
+    p.gait = seed % 2 == 1 ? Gait::kStaticWalk : Gait::kStandingTrot;
+  });
+  EXPECT_GE(compared, 5);
 }
 
 TEST(FootholdSearch, StepUsesTheBaseStateAndTheTorsoPath) {

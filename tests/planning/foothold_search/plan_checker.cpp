@@ -89,8 +89,17 @@ bool stable(const FootholdSearchParams& p, const msg::Stance& s, const Torso& t)
   const double w_front = t.y.dot(lf - rf), w_hind = t.y.dot(lh - rh);
   const double l_left = t.x.dot(lf - lh), l_right = t.x.dot(rf - rh);
   auto ok = [](double v, double ideal, double rel) { return std::abs(v - ideal) / ideal < rel + kTol; };
-  return ok(w_front, p.stance.width, p.stance.max_width_error) && ok(w_hind, p.stance.width, p.stance.max_width_error) &&
-         ok(l_left, p.stance.length, p.stance.max_length_error) && ok(l_right, p.stance.length, p.stance.max_length_error);
+  // Shear: the left feet's lead over the right ones along the heading, front and hind pair.
+  const double shear = std::max(std::abs(t.x.dot(lf - rf)), std::abs(t.x.dot(lh - rh)));
+  const bool sheared = p.stance.max_shear > 0.0 && shear / p.stance.length >= p.stance.max_shear + kTol;
+  // Width: max_width_error wider, max_narrowing (where set) narrower.
+  const double narrowing = p.stance.max_narrowing >= 0.0 ? p.stance.max_narrowing : p.stance.max_width_error;
+  const auto width_ok = [&](double w) {
+    return w >= p.stance.width ? ok(w, p.stance.width, p.stance.max_width_error) : ok(w, p.stance.width, narrowing);
+  };
+  return width_ok(w_front) && width_ok(w_hind) &&
+         ok(l_left, p.stance.length, p.stance.max_length_error) && ok(l_right, p.stance.length, p.stance.max_length_error) &&
+         !sheared;
 }
 
 double pose_clearance(const msg::PlanarRegion& g);
