@@ -715,70 +715,72 @@ TEST(FootholdSearch, TorsosOfADiagonalSwingStayNearTheStanceFeetsLine) {
   EXPECT_LE(worst[1], kBound + 1e-9);
 }
 
-// The largest lead of a left foot over its right neighbour (front or hind pair) along the
-// stance's heading, relative to l_ideal, over a plan's stances.
-double worst_shear(const msg::PlanarRegions& regions, const FootholdSearchParams& p, const msg::FootholdPlan& plan) {
-  double worst = 0.0;
-  for (std::uint32_t k = 0; k < plan.count; ++k) {
+// The flat walk planned with a stance rule off and on (set(p, on)), and measure(plan) of each.
+using PlanMeasure = std::function<double(const msg::PlanarRegions&, const FootholdSearchParams&, const msg::FootholdPlan&)>;
+std::array<double, 2> flat_walk_off_and_on(const std::function<void(FootholdSearchParams&, bool)>& set,
+                                           const PlanMeasure& measure) {
+  std::array<double, 2> m{0.0, 0.0};
+  for (const bool on : {false, true}) {
+    Flat f;
+    f.p.max_expansions = 50000;
+    set(f.p, on);
+    FootholdSearch s(f.p);
+    msg::FootholdPlan plan;
+    plan_checked(f, s, plan);
+    if (::testing::Test::HasFatalFailure()) return m;
+    m[on ? 1 : 0] = measure(f.sc->regions, f.p, plan);
+  }
+  return m;
+}
+
+// The front and hind pairs' offsets (left minus right foot) along the stance's heading x and its
+// side y, for the stances of a plan from first on.
+template <typename Visit>
+void for_each_pair_offset(const msg::PlanarRegions& regions, const FootholdSearchParams& p, const msg::FootholdPlan& plan,
+                          std::uint32_t first, Visit&& visit) {
+  for (std::uint32_t k = first; k < plan.count; ++k) {
     const msg::Stance& st = plan.stances[k];
     check::Torso t;
     EXPECT_TRUE(check::nominal_torso(regions, st, p, t));
     const auto foot = [&](std::size_t leg) { return Eigen::Vector3d(st.foot[leg][0], st.foot[leg][1], st.foot[leg][2]); };
-    worst = std::max({worst, std::abs(t.x.dot(foot(0) - foot(1))), std::abs(t.x.dot(foot(2) - foot(3)))});
+    for (const Eigen::Vector3d& d : {Eigen::Vector3d(foot(0) - foot(1)), Eigen::Vector3d(foot(2) - foot(3))}) {
+      visit(t.x.dot(d), t.y.dot(d));
+    }
   }
-  return worst / p.stance.length;
 }
 
 // stance.max_shear: no stance's left feet lead or trail their right neighbours by more than the
-// bound (the plan checker applies it independently), and A* with it still finds the oracle's
-// optimum.
+// bound, relative to l_ideal (the plan checker applies it independently).
 TEST(FootholdSearch, StanceShearStaysWithinItsBound) {
   constexpr double kBound = 0.15;
-  double worst[2] = {0.0, 0.0};
-  for (const bool bounded : {false, true}) {
-    Flat f;
-    f.p.stance.max_shear = bounded ? kBound : 0.0;
-    f.p.max_expansions = 50000;
-    FootholdSearch s(f.p);
-    msg::FootholdPlan plan;
-    plan_checked(f, s, plan);
-    ASSERT_FALSE(HasFatalFailure());
-    worst[bounded] = worst_shear(f.sc->regions, f.p, plan);
-  }
+  const auto worst = flat_walk_off_and_on(
+      [](FootholdSearchParams& p, bool on) { p.stance.max_shear = on ? kBound : 0.0; },
+      [](const msg::PlanarRegions& regions, const FootholdSearchParams& p, const msg::FootholdPlan& plan) {
+        double w = 0.0;
+        for_each_pair_offset(regions, p, plan, 0, [&](double along, double) { w = std::max(w, std::abs(along)); });
+        return w / p.stance.length;
+      });
+  ASSERT_FALSE(HasFatalFailure());
   std::printf("largest stance shear: %.3f l_ideal unbounded, %.3f bounded at %.3f\n", worst[0], worst[1], kBound);
   EXPECT_GT(worst[0], kBound);
   EXPECT_LT(worst[1], kBound + 1e-9);
 }
 
-// The narrowest front or hind width of a plan's stances after the start, relative to w_ideal.
-double narrowest_width(const msg::PlanarRegions& regions, const FootholdSearchParams& p, const msg::FootholdPlan& plan) {
-  double narrowest = INFINITY;
-  for (std::uint32_t k = 1; k < plan.count; ++k) {
-    const msg::Stance& st = plan.stances[k];
-    check::Torso t;
-    EXPECT_TRUE(check::nominal_torso(regions, st, p, t));
-    const auto foot = [&](std::size_t leg) { return Eigen::Vector3d(st.foot[leg][0], st.foot[leg][1], st.foot[leg][2]); };
-    narrowest = std::min({narrowest, t.y.dot(foot(0) - foot(1)), t.y.dot(foot(2) - foot(3))});
-  }
-  return narrowest / p.stance.width;
-}
-
-// stance.max_narrowing: no stance is narrower than the bound allows, though wider ones keep
-// max_width_error (the plan checker applies both independently).
+// stance.max_narrowing: no stance after the start is narrower than the bound allows, relative to
+// w_ideal, though wider ones keep max_width_error (the plan checker applies both independently).
 TEST(FootholdSearch, StanceNarrowingStaysWithinItsBound) {
   constexpr double kNarrowing = 0.1;
-  double narrowest[2] = {0.0, 0.0};
-  for (const bool bounded : {false, true}) {
-    Flat f;
-    f.p.stance_cost = 0.0;
-    f.p.stance.max_narrowing = bounded ? kNarrowing : -1.0;
-    f.p.max_expansions = 50000;
-    FootholdSearch s(f.p);
-    msg::FootholdPlan plan;
-    plan_checked(f, s, plan);
-    ASSERT_FALSE(HasFatalFailure());
-    narrowest[bounded] = narrowest_width(f.sc->regions, f.p, plan);
-  }
+  const auto narrowest = flat_walk_off_and_on(
+      [](FootholdSearchParams& p, bool on) {
+        p.stance_cost = 0.0;
+        p.stance.max_narrowing = on ? kNarrowing : -1.0;
+      },
+      [](const msg::PlanarRegions& regions, const FootholdSearchParams& p, const msg::FootholdPlan& plan) {
+        double n = INFINITY;
+        for_each_pair_offset(regions, p, plan, 1, [&](double, double side) { n = std::min(n, side); });
+        return n / p.stance.width;
+      });
+  ASSERT_FALSE(HasFatalFailure());
   std::printf("narrowest stance: %.3f w_ideal with max_width_error %.2f, %.3f with max_narrowing %.2f\n", narrowest[0],
               Flat().p.stance.max_width_error, narrowest[1], kNarrowing);
   EXPECT_LT(narrowest[0], 1.0 - kNarrowing);
