@@ -1425,6 +1425,11 @@ StackReport Stack::report() const {
       << ", stability " << fs.rejected_stability << ", heading " << fs.rejected_heading << ", support " << fs.rejected_support << ", clearance " << fs.rejected_clearance << ", kinematics "
       << fs.rejected_kinematics << "; start feet on regions " << fs.start_on_regions << " of 4\n";
   }
+  if (s.trace) o << "trace: " << s.trace->size() << " tracking samples, " << s.trace->dropped() << " dropped (buffer full)\n";
+  if (s.plan_trace) {
+    o << "plan trace: " << s.plan_trace->size() << " plans, " << s.plan_trace->dropped() << " dropped (buffer full), "
+      << s.plan_trace->regions_dropped() << " regions left out (over " << PlanTrace::kRegionsPerPlan << " in a plan)\n";
+  }
 #ifdef QUADPIPS_HAVE_LOG
   if (s.recorder) {
     r.recorded_drops = s.recorded.total_dropped();

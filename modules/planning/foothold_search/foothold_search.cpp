@@ -209,7 +209,7 @@ FootholdSearchParams FootholdSearchParams::from_config(const config::Node& root,
   p.stance.max_width_error = st.get_double("max_width_error", 0.0, 10.0);
   p.stance.max_length_error = st.get_double("max_length_error", 0.0, 10.0);
   p.stance.max_shear = st.get_double_or("max_shear", 0.0, 0.0, 10.0);
-  p.stance.max_narrowing = st.get_double_or("max_narrowing", -1.0, 0.0, 1.0);
+  if (st.has("max_narrowing")) p.stance.max_narrowing = st.get_double("max_narrowing", 0.0, 1.0);
   const config::Node re = rf.at("reachability");
   re.expect_only({"semi_axes", "exponents", "centre"});
   p.reach.semi_axes = re.get_array<3>("semi_axes", 1e-3, 5.0);
@@ -339,7 +339,7 @@ struct FootholdSearch::Impl {
     const Vec3& lh = point[f[kLH]];
     const Vec3& rh = point[f[kRH]];
     const double w_lim = p.stance.max_width_error * p.stance.width;
-    const double n_lim = (p.stance.max_narrowing >= 0.0 ? p.stance.max_narrowing : p.stance.max_width_error) * p.stance.width;
+    const double n_lim = p.stance.narrowing() * p.stance.width;
     const double l_lim = p.stance.max_length_error * p.stance.length;
     const double s_lim = p.stance.max_shear > 0.0 ? p.stance.max_shear * p.stance.length
                                                        : std::numeric_limits<double>::infinity();

@@ -51,6 +51,7 @@
 // max_nodes, max_time_ms and msg::kMaxStances stances.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -98,10 +99,11 @@ struct IdealStance {
   double width = 0.25;            // m, w_ideal
   double length = 0.35;           // m, l_ideal
   double max_width_error = 0.5;   // relative: eps_width / w_ideal
-  // Relative (ours; < 0: max_width_error, the paper's symmetric bound): how much narrower than
+  // Relative (ours; unset: max_width_error, the paper's symmetric bound): how much narrower than
   // w_ideal a stance may be. A 0.5 m beam takes ANYmal C's feet 0.46 m apart at most (0.60 ideal),
   // while a 0.85 m wide stance must still be rejected (the parallel beams).
-  double max_narrowing = -1.0;
+  std::optional<double> max_narrowing;
+  double narrowing() const { return max_narrowing.value_or(max_width_error); }
   double max_length_error = 0.5;  // relative: eps_length / l_ideal
   // Relative to l_ideal (ours; 0 = any, the paper): how far a left foot may lie ahead of or behind
   // its right neighbour (front pair, hind pair) along the stance's heading. A trot staggers them

@@ -57,7 +57,8 @@ TEST(FootholdSearchConfig, ReadsBothRobotsAsConfigured) {
   EXPECT_DOUBLE_EQ(g.stance.length, 0.35);
   EXPECT_DOUBLE_EQ(g.stance.max_width_error, 0.5);
   EXPECT_DOUBLE_EQ(g.stance.max_shear, 0.0);       // any (the paper)
-  EXPECT_DOUBLE_EQ(g.stance.max_narrowing, -1.0);  // max_width_error's (the paper)
+  EXPECT_FALSE(g.stance.max_narrowing.has_value());  // max_width_error's (the paper)
+  EXPECT_DOUBLE_EQ(g.stance.narrowing(), g.stance.max_width_error);
   EXPECT_DOUBLE_EQ(g.reach.semi_axes[0], 0.2);
   EXPECT_DOUBLE_EQ(g.reach.exponents[2], 5.0);
   EXPECT_DOUBLE_EQ(g.reach.centre[2], -0.325);  // ours: centred on the stance's ground (planning.yaml)
@@ -773,7 +774,8 @@ TEST(FootholdSearch, StanceNarrowingStaysWithinItsBound) {
   const auto narrowest = flat_walk_off_and_on(
       [](FootholdSearchParams& p, bool on) {
         p.stance_cost = 0.0;
-        p.stance.max_narrowing = on ? kNarrowing : -1.0;
+        const double narrowing = kNarrowing;  // read, not bound to a reference: no capture needed
+        p.stance.max_narrowing = on ? std::optional<double>(narrowing) : std::nullopt;
       },
       [](const msg::PlanarRegions& regions, const FootholdSearchParams& p, const msg::FootholdPlan& plan) {
         double n = INFINITY;
