@@ -24,6 +24,11 @@ robots:
       friction: 0.3
       iterations: 1
       swing_clearance: 0.05   # m (ours, as the Go2's)
+      # Ours: a swing whose quintic asks more vertical foot speed than this follows the swing TO's
+      # height (planned within 0.8 x the 7.5 rad/s joint limits, about 1.6 m/s up a step). A 0.3 m
+      # step up in 0.4 s asks 3.6 m/s of the quintic and drove the knees to 9-14 rad/s; a 5 cm
+      # stair asks 1.2 m/s and keeps its own profile (docs/benchmark.md, 2026-12-25, second session).
+      max_swing_speed: 2.0    # m/s
     monitor:
       resume_after: 0.5       # s (ours, as the Go2's)
       max_resumes: 5

@@ -71,6 +71,21 @@ void CentroidalMpc::reference_at(double t, StateVector& x, InputVector& u) const
   for (int j = 0; j < kNu; ++j) u(j) = (1.0 - s) * a.u[uz(j)] + s * b.u[uz(j)];
 }
 
+bool CentroidalMpc::reference_foot(std::size_t leg, double t, Eigen::Vector3d& p, Eigen::Vector3d& v) const noexcept {
+  const msg::ReferenceTrajectory& r = *reference_;
+  const std::size_t n = std::min<std::size_t>(r.count, msg::kMaxReferenceKnots);
+  const double tl = t - to_seconds(r.t_sample);
+  if (!reference_mode_ || n < 2 || tl < r.knots[0].t || tl > r.knots[n - 1].t) return false;
+  StateVector x;
+  InputVector u;
+  reference_at(t, x, u);
+  std::array<Eigen::Vector3d, kLegs> feet, velocities;
+  ocp_->model().feet(x, u, feet, &velocities);
+  p = feet[leg];
+  v = velocities[leg];
+  return true;
+}
+
 void CentroidalMpc::base_reference(double t, Eigen::Vector2d& xy, double& yaw) const noexcept {
   // Constant twist in the base frame, integrated exactly from the measured pose at t0.
   const double tau = std::max(0.0, t - t0_);
@@ -193,6 +208,8 @@ void CentroidalMpc::plan_footholds(double t0, const GaitSchedule& gait) noexcept
         }
       }
       ph.trajectory = SwingTrajectory(lift, ph.target, ph.touchdown - ph.liftoff, terrain, cfg_.swing);
+      ph.height_from_reference = reference_mode_ && cfg_.max_swing_speed > 0.0 &&
+                                 ph.trajectory.peak_vertical_speed() > cfg_.max_swing_speed;
       prev = ph.target;
       prev_normal = ph.normal;
       first = false;
@@ -231,6 +248,11 @@ void CentroidalMpc::build_references(double t0, const GaitSchedule& gait) noexce
         const SwingSample s = p.trajectory.at(t - p.liftoff);
         kd.swing_z[i] = s.position.z();
         kd.swing_vz[i] = s.velocity.z();
+        Eigen::Vector3d ref_foot, ref_velocity;
+        if (p.height_from_reference && reference_foot(i, t, ref_foot, ref_velocity)) {
+          kd.swing_z[i] = ref_foot.z();
+          kd.swing_vz[i] = ref_velocity.z();
+        }
         const double u = std::clamp((t - p.liftoff) / std::max(p.touchdown - p.liftoff, 1e-6), 0.0, 1.0);
         const double z_lift = ph > 0 ? plan_[i].phase[uz(ph - 1)].target.z() : (p.liftoff <= t0 + kTimeEps ? liftoff_[i].z() : plan_[i].stance.z());
         ground[i] = (1.0 - u) * z_lift + u * p.target.z() - m.foot_radius;

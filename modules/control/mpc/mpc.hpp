@@ -59,6 +59,11 @@ struct MpcConfig {
   // The WBC's swing-foot targets: the feet of x*, u* (the MPC's own footholds; true) or the
   // planned swing trajectories (false).
   bool swing_from_solution = true;
+  // Reference mode: a swing whose own height profile (SwingTrajectory) needs a vertical foot
+  // speed above this (m/s) follows the reference's swing height instead, which the swing TO
+  // planned within the joint rate limits (a 0.3 m step up in a 0.4 s swing asks 3.6 m/s of the
+  // quintic, and ANYmal C's 7.5 rad/s knees give about 2). 0: every swing its own profile.
+  double max_swing_speed = 0.0;
 };
 
 // The robot's tunables of config/control.yaml (robots.<robot>.mpc, README-control.md) over the
@@ -78,6 +83,7 @@ struct SwingPlan {
     Eigen::Vector3d foothold = Eigen::Vector3d::Zero();
     Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
     int region = -1;                        // index into the regions given, -1: none
+    bool height_from_reference = false;     // MpcConfig::max_swing_speed exceeded
   };
   std::array<Phase, kMax> phase{};
   std::size_t count = 0;
@@ -138,6 +144,8 @@ class CentroidalMpc {
   Eigen::Vector3d planned_foot(std::size_t leg, double t, bool& in_swing, int& phase) const noexcept;
   // The reference trajectory's state and input at time t (s), reference mode.
   void reference_at(double t, StateVector& x, InputVector& u) const noexcept;
+  // The reference's foot centre of `leg` and its velocity at time t (false: outside the reference).
+  bool reference_foot(std::size_t leg, double t, Eigen::Vector3d& p, Eigen::Vector3d& v) const noexcept;
 
   MpcConfig cfg_;
   int n_ = 0;

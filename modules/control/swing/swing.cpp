@@ -53,6 +53,19 @@ SwingTrajectory SwingTrajectory::through_apex(const Eigen::Vector3d& liftoff, co
   return s;
 }
 
+double SwingTrajectory::peak_vertical_speed() const noexcept {
+  // Rise: a quintic from rest to rest peaks at its middle, 15/8 of the mean speed.
+  double peak = 1.875 * std::fabs(apex_ - p0_.z()) / ta_;
+  // Descent: it ends at -vd, so its peak may lie anywhere; the quartic v(t) is sampled finely.
+  constexpr int kSamples = 64;
+  for (int i = 0; i <= kSamples; ++i) {
+    double z = 0, v = 0, a = 0;
+    quintic_segment(apex_, 0.0, p1_.z(), -vd_, T_ - ta_, (T_ - ta_) * i / kSamples, z, v, a);
+    peak = std::max(peak, std::fabs(v));
+  }
+  return peak;
+}
+
 SwingSample SwingTrajectory::at(double t) const noexcept {
   t = std::clamp(t, 0.0, T_);
   SwingSample out;

@@ -41,6 +41,9 @@ class SwingTrajectory {
   const Eigen::Vector3d& liftoff() const { return p0_; }
   double apex_fraction() const { return ta_ / T_; }
   double touchdown_speed() const { return vd_; }
+  // The largest vertical foot speed |v_z| over the swing (m/s): what the legs must give to
+  // follow its height profile.
+  double peak_vertical_speed() const noexcept;
 
  private:
   Eigen::Vector3d p0_ = Eigen::Vector3d::Zero(), p1_ = Eigen::Vector3d::Zero();

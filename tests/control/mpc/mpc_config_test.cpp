@@ -37,6 +37,8 @@ TEST(MpcConfigFile, ReadsBothRobotsAsConfigured) {
   EXPECT_EQ(anymal.iterations, 1);
   EXPECT_DOUBLE_EQ(anymal.swing.clearance, 0.05);
   EXPECT_DOUBLE_EQ(go2.swing.clearance, 0.05);
+  EXPECT_DOUBLE_EQ(anymal.max_swing_speed, 2.0);  // ANYmal C's 7.5 rad/s knees
+  EXPECT_DOUBLE_EQ(go2.max_swing_speed, 0.0);     // off: every swing its own profile
   // What the file does not set keeps the defaults.
   EXPECT_DOUBLE_EQ(anymal.dt, MpcConfig{}.dt);
   EXPECT_DOUBLE_EQ(anymal.weights.Q[8], MpcConfig{}.weights.Q[8]);
@@ -55,6 +57,8 @@ TEST(MpcConfigFile, BadFilesNameTheKey) {
   EXPECT_NE(clearance.find("robots.anymal_c.mpc.swing_clearance"), std::string::npos) << clearance;
   const std::string planned = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n      iterations: 1\n      track_planned_swings: 2\n");
   EXPECT_NE(planned.find("robots.anymal_c.mpc.track_planned_swings"), std::string::npos) << planned;
+  const std::string speed = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n      iterations: 1\n      max_swing_speed: -1\n");
+  EXPECT_NE(speed.find("robots.anymal_c.mpc.max_swing_speed"), std::string::npos) << speed;
   const std::string missing = load_error("robots:\n  anymal_c:\n    mpc:\n      friction: 0.5\n");
   EXPECT_NE(missing.find("iterations"), std::string::npos) << missing;
 }

@@ -1,9 +1,13 @@
 // The MPC's swings over the terrain between their ends (CentroidalMpc::set_terrain): the apex
 // clears the highest terrain by swing.clearance, a swing in progress never lowers its apex, and
-// without terrain the apex stays apex_height over the higher end.
+// without terrain the apex stays apex_height over the higher end. A swing whose height profile
+// is faster than MpcConfig::max_swing_speed follows the reference's swing height.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
+#include <memory>
 
 #include "mpc_fixture.hpp"
 
@@ -78,6 +82,75 @@ TEST(MpcSwingTerrain, SwingInProgressKeepsItsApexWhenTheTerrainDrops) {
   const SwingPlan::Phase* later = next_swing(*trot.mpc, 0, t_mid);
   ASSERT_NE(later, nullptr);
   EXPECT_LT(later->trajectory.apex_z(), high_apex - 0.02);
+}
+
+// A reference whose base (nominal joints, so its feet too) rises `rise` metres over its first
+// `duration` seconds, then holds: each swing's touchdown is that much higher than its lift-off.
+std::unique_ptr<msg::ReferenceTrajectory> rising_reference(const testing::RobotSetup& rs, double rise, double duration) {
+  auto ref = std::make_unique<msg::ReferenceTrajectory>();
+  const double dt = 0.015;
+  for (double t = 0; t <= 1.5 && ref->count < msg::kMaxReferenceKnots; t += dt) {
+    msg::ReferenceKnot& k = ref->knots[ref->count++];
+    k.t = t;
+    k.x[kIdxPos + 2] = rs.robot.nominal_base_height + rise * std::min(t / duration, 1.0);
+    k.x[kIdxVcom + 2] = t < duration ? rise / duration : 0.0;
+    for (std::size_t j = 0; j < msg::kJoints; ++j) k.x[static_cast<std::size_t>(kIdxJoints) + j] = rs.robot.nominal_joints[j];
+    for (std::size_t i = 0; i < msg::kLegs; ++i) k.u[3 * i + 2] = rs.model->total_mass() * 9.81 / 4;
+  }
+  ref->valid = true;
+  return ref;
+}
+
+TEST(MpcSwingHeight, ASwingTooFastForTheLegsFollowsTheReferencesHeight) {
+  // The trot's first swings (0.3 s) onto footholds 0.30 m higher: the quintic would rise 0.38 m in
+  // 0.15 s (4.75 m/s). At 2 m/s it takes the reference's foot height, knot by knot; off, its own.
+  MpcConfig cfg;
+  cfg.max_swing_speed = 2.0;
+  for (const bool limited : {true, false}) {
+    TrotInstance trot("anymal_c", 0.0, limited ? cfg : MpcConfig{});
+    const auto ref = rising_reference(trot.setup, 0.30, 0.3);
+    trot.mpc->set_reference(*ref);
+    trot.mpc->prepare(trot.state, trot.gait);
+    const SwingPlan::Phase* first = next_swing(*trot.mpc, 0, -1.0);
+    ASSERT_NE(first, nullptr);
+    EXPECT_GT(first->trajectory.peak_vertical_speed(), 4.0);
+    EXPECT_EQ(first->height_from_reference, limited);
+    std::array<Eigen::Vector3d, kLegs> stand;
+    trot.mpc->srbd().feet(trot.mpc->measured_state(), InputVector::Zero(), stand, nullptr);
+    int checked = 0;
+    double max_gap = 0;  // the quintic against the reference's height
+    for (std::size_t k = 0; k < trot.mpc->ocp().data().size(); ++k) {
+      const double t = static_cast<double>(k) * cfg.dt;
+      if (t <= first->liftoff + 1e-9 || t >= first->touchdown - 1e-9) continue;
+      const KnotData& kd = trot.mpc->ocp().data()[k];
+      const double reference_z = stand[0].z() + 0.30 * std::min(t / 0.3, 1.0);
+      const double own_z = first->trajectory.at(t - first->liftoff).position.z();
+      EXPECT_NEAR(kd.swing_z[0], limited ? reference_z : own_z, 1e-9) << "t " << t;
+      EXPECT_NEAR(kd.swing_vz[0], limited ? 1.0 : first->trajectory.at(t - first->liftoff).velocity.z(), 1e-9) << "t " << t;
+      max_gap = std::max(max_gap, std::fabs(own_z - reference_z));
+      ++checked;
+    }
+    EXPECT_GT(checked, 5);
+    EXPECT_GT(max_gap, 0.05);  // the two profiles really differ
+  }
+}
+
+TEST(MpcSwingHeight, SwingsTheLegsCanFollowKeepTheirOwnProfile) {
+  // Footholds 5 cm higher (a stair): 0.13 m in 0.15 s peaks at 1.6 m/s, under the 2 m/s bound.
+  MpcConfig cfg;
+  cfg.max_swing_speed = 2.0;
+  TrotInstance trot("anymal_c", 0.0, cfg);
+  const auto ref = rising_reference(trot.setup, 0.05, 0.3);
+  trot.mpc->set_reference(*ref);
+  trot.mpc->prepare(trot.state, trot.gait);
+  for (std::size_t leg = 0; leg < kLegs; ++leg) {
+    const SwingPlan& p = trot.mpc->plan()[leg];
+    ASSERT_GT(p.count, 0u);
+    for (std::size_t j = 0; j < p.count; ++j) {
+      EXPECT_LT(p.phase[j].trajectory.peak_vertical_speed(), 2.0) << "leg " << leg << " swing " << j;
+      EXPECT_FALSE(p.phase[j].height_from_reference);
+    }
+  }
 }
 
 }  // namespace

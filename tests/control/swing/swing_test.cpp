@@ -66,6 +66,24 @@ TEST(Swing, ThroughItsApexRebuildsTheSameTrajectory) {
   EXPECT_NEAR(planned.apex_z(), 0.2 + cfg.clearance, 1e-12);
 }
 
+TEST(Swing, PeakVerticalSpeedIsTheFastestSampledRate) {
+  // A 0.30 m step up in 0.4 s (ANYmal C onto a pegboard block: the rise alone is 0.38 m in
+  // 0.2 s) and a step down that presses in at touchdown: the peak equals a dense sampling of v_z.
+  SwingConfig cfg;
+  const SwingTrajectory up(Eigen::Vector3d(0, 0, 0.03), Eigen::Vector3d(0.15, 0, 0.33), 0.4,
+                           -std::numeric_limits<double>::infinity(), cfg);
+  cfg.touchdown_speed = 0.5;
+  const SwingTrajectory down(Eigen::Vector3d(0, 0, 0.33), Eigen::Vector3d(0.15, 0, 0.03), 0.4,
+                             -std::numeric_limits<double>::infinity(), cfg);
+  for (const SwingTrajectory* s : {&up, &down}) {
+    double sampled = 0;
+    for (int i = 0; i <= 100000; ++i) sampled = std::max(sampled, std::fabs(s->at(0.4 * i / 100000).velocity.z()));
+    EXPECT_NEAR(s->peak_vertical_speed(), sampled, 1e-3 * sampled);
+  }
+  EXPECT_NEAR(up.peak_vertical_speed(), 1.875 * 0.38 / 0.2, 1e-9);  // 3.56 m/s: more than the legs give
+  EXPECT_GT(down.peak_vertical_speed(), 1.875 * 0.08 / 0.2);        // the descent is the longer way
+}
+
 TEST(Swing, QuinticBlendBoundaryConditions) {
   double s, ds, dds;
   quintic_blend(0.0, s, ds, dds);
