@@ -1069,6 +1069,7 @@ Stack::Stack(const cli::StackConfig& cfg) : impl_(std::make_unique<Impl>()) {
     sc.world_yaml = cfg.world_yaml;
     sc.seed = cfg.seed;
     sc.camera_rate_hz = cfg.camera_rate_hz;
+    sc.options.impratio = s.robot.contact_impratio;
     // The stack labels its frames with the steppability network; the simulator's ground-truth
     // labels are for tests and tools (rendering them cost 10 % of a trial).
     sc.labels = false;

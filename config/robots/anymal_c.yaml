@@ -23,6 +23,10 @@ sim:
   armature: 0.05                # kg m^2, our estimate of the drive's reflected rotor inertia
   joint_friction: 0.1           # N m (ROBOTS.md)
   foot_friction: 0.8            # Coulomb coefficient, foot sphere on terrain
+  # MuJoCo's friction-to-normal impedance ratio of the foot contacts (ours; MuJoCo's default 1
+  # lets a loaded foot creep below its friction limit: ANYmal C's stance foot slid 2.4 cm down a
+  # 9 deg ramp in 0.8 s into a divot; the Menagerie's quadrupeds raise it for the same reason).
+  contact_impratio: 5.0
 camera:
   # RealSense D435i on the front of the base, pitched 0.5 rad down.
   parent: base

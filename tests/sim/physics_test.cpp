@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "common/config/config.hpp"
@@ -124,6 +125,40 @@ TEST_P(PerRobot, FootOnThePitIsOffTerrainNamingTheGeom) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, PerRobot, ::testing::Values("go2", "anymal_c"));
+
+// A standing robot pushed sideways at 0.3 m/s, then held by its standing command: over the 2.5 s
+// after the push the loaded feet creep under MuJoCo's default contact impedance (impratio 1) and
+// hold at the robot YAML's sim.contact_impratio, with the same friction coefficient. ANYmal C
+// only: the Go2's feet (a third of the load) creep 2 mm either way, and its YAML keeps the default.
+TEST(SimContacts, AnymalCLoadedFeetHoldAtItsContactImpratio) {
+  const auto r = robot("anymal_c");
+  ASSERT_GT(r.contact_impratio, 1.0);
+  EXPECT_DOUBLE_EQ(robot("go2").contact_impratio, 1.0);
+  double creep[2] = {0, 0};
+  for (int variant = 0; variant < 2; ++variant) {
+    SimOptions o;
+    o.noise = false;
+    o.impratio = variant == 0 ? 1.0 : r.contact_impratio;
+    Simulator sim(r, load_world(world_yaml("anymal_c", "flat")), o);
+    ASSERT_TRUE(sim.set_command(sim.standing_command()));
+    msg::GroundTruth start, now;
+    sim.apply_base_velocity_change(Eigen::Vector3d(0.0, 0.3, 0.0));
+    for (int k = 0; k < 3000; ++k) {
+      sim.step();
+      sim.ground_truth(now);
+      if (k == 499) start = now;  // the push is over: what follows is creep under the held load
+      if (k < 499) continue;
+      for (std::size_t leg = 0; leg < msg::kLegs; ++leg) {
+        const double dx = now.foot_position[leg][0] - start.foot_position[leg][0];
+        const double dy = now.foot_position[leg][1] - start.foot_position[leg][1];
+        creep[variant] = std::max(creep[variant], std::hypot(dx, dy));
+      }
+    }
+    EXPECT_FALSE(sim.judge().done()) << sim.judge().verdict().reason;
+  }
+  std::printf("feet crept %.4f m at impratio 1, %.4f m at %.1f\n", creep[0], creep[1], r.contact_impratio);
+  EXPECT_LT(creep[1], 0.5 * creep[0]);
+}
 
 TEST(SimCommands, TorqueIsLimitedAndNonFiniteCommandsAreRefused) {
   const auto r = robot("go2");

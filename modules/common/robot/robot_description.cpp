@@ -258,11 +258,12 @@ RobotDescription load_robot(const std::string& yaml_path) {
 
   // --- simulation ---
   const Node sim = root.at("sim");
-  sim.expect_only({"joint_damping", "armature", "joint_friction", "foot_friction"});
+  sim.expect_only({"joint_damping", "armature", "joint_friction", "foot_friction", "contact_impratio"});
   r.joint_damping = sim.get_double("joint_damping", 0.0, 100.0);
   r.armature = sim.get_double("armature", 0.0, 10.0);
   r.joint_friction = sim.get_double("joint_friction", 0.0, 100.0);
   r.foot_friction = sim.get_double("foot_friction", 0.0, 5.0);
+  r.contact_impratio = sim.get_double_or("contact_impratio", 1.0, 1.0, 100.0);
 
   // --- camera ---
   const Node cam = root.at("camera");

@@ -58,6 +58,9 @@ struct RobotDescription {
   double nominal_base_height = 0.0;  // base origin over flat ground at the nominal posture [m]
   std::array<double, kJointsPerLeg> kp{}, kd{};  // standing joint PD, per leg joint [N m/rad], [N m s/rad]
   double joint_damping = 0.0, armature = 0.0, joint_friction = 0.0, foot_friction = 0.0;  // sim
+  // sim: MuJoCo's frictional-to-normal impedance ratio of the foot contacts (impratio; 1 is
+  // MuJoCo's default, under which a loaded foot creeps below its friction limit).
+  double contact_impratio = 1.0;
   CameraMount camera;
   double total_mass = 0.0;  // sum of the URDF link masses [kg]
   std::array<LegChain, kNumLegs> legs{};  // filled by load_robot()

@@ -330,6 +330,8 @@ TEST_F(RobotConfigErrors, WrongType) {
 TEST_F(RobotConfigErrors, OutOfRange) {
   expect_error("  pitch: 0.785", "  pitch: 3.0", "camera.pitch", "expected a number in");
   expect_error("  foot_friction: 0.8", "  foot_friction: -0.8", "sim.foot_friction", "expected a number in");
+  expect_error("  foot_friction: 0.8", "  foot_friction: 0.8\n  contact_impratio: 0.5", "sim.contact_impratio",
+               "expected a number in");
   expect_error("  max_range: 10.0", "  max_range: 0.05", "camera.max_range", "expected a number in");
   // Within the number range but outside the URDF joint limits.
   expect_error("joints: [0.0, 0.9, -1.8,", "joints: [0.0, 0.9, -0.5,", "nominal.joints[2]", "outside its limits");
