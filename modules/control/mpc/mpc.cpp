@@ -71,7 +71,8 @@ void CentroidalMpc::reference_at(double t, StateVector& x, InputVector& u) const
   for (int j = 0; j < kNu; ++j) u(j) = (1.0 - s) * a.u[uz(j)] + s * b.u[uz(j)];
 }
 
-bool CentroidalMpc::reference_foot(std::size_t leg, double t, Eigen::Vector3d& p, Eigen::Vector3d& v) const noexcept {
+bool CentroidalMpc::reference_feet(double t, std::array<Eigen::Vector3d, kLegs>& p,
+                                   std::array<Eigen::Vector3d, kLegs>& v) const noexcept {
   const msg::ReferenceTrajectory& r = *reference_;
   const std::size_t n = std::min<std::size_t>(r.count, msg::kMaxReferenceKnots);
   const double tl = t - to_seconds(r.t_sample);
@@ -79,10 +80,7 @@ bool CentroidalMpc::reference_foot(std::size_t leg, double t, Eigen::Vector3d& p
   StateVector x;
   InputVector u;
   reference_at(t, x, u);
-  std::array<Eigen::Vector3d, kLegs> feet, velocities;
-  ocp_->model().feet(x, u, feet, &velocities);
-  p = feet[leg];
-  v = velocities[leg];
+  ocp_->model().feet(x, u, p, &v);
   return true;
 }
 
@@ -236,6 +234,8 @@ void CentroidalMpc::build_references(double t0, const GaitSchedule& gait) noexce
     kd.contact = gait.contact(t);
     std::array<Eigen::Vector3d, kLegs> foot;
     std::array<double, kLegs> ground{};
+    std::array<Eigen::Vector3d, kLegs> ref_foot, ref_velocity;  // the reference's, at most once a knot
+    int ref_feet = 0;                                            // 0 not yet, 1 valid, -1 outside it
     for (std::size_t i = 0; i < msg::kLegs; ++i) {
       bool swing = false;
       int ph = -1;
@@ -248,10 +248,12 @@ void CentroidalMpc::build_references(double t0, const GaitSchedule& gait) noexce
         const SwingSample s = p.trajectory.at(t - p.liftoff);
         kd.swing_z[i] = s.position.z();
         kd.swing_vz[i] = s.velocity.z();
-        Eigen::Vector3d ref_foot, ref_velocity;
-        if (p.height_from_reference && reference_foot(i, t, ref_foot, ref_velocity)) {
-          kd.swing_z[i] = ref_foot.z();
-          kd.swing_vz[i] = ref_velocity.z();
+        if (p.height_from_reference) {
+          if (ref_feet == 0) ref_feet = reference_feet(t, ref_foot, ref_velocity) ? 1 : -1;
+          if (ref_feet > 0) {
+            kd.swing_z[i] = ref_foot[i].z();
+            kd.swing_vz[i] = ref_velocity[i].z();
+          }
         }
         const double u = std::clamp((t - p.liftoff) / std::max(p.touchdown - p.liftoff, 1e-6), 0.0, 1.0);
         const double z_lift = ph > 0 ? plan_[i].phase[uz(ph - 1)].target.z() : (p.liftoff <= t0 + kTimeEps ? liftoff_[i].z() : plan_[i].stance.z());

@@ -144,8 +144,8 @@ class CentroidalMpc {
   Eigen::Vector3d planned_foot(std::size_t leg, double t, bool& in_swing, int& phase) const noexcept;
   // The reference trajectory's state and input at time t (s), reference mode.
   void reference_at(double t, StateVector& x, InputVector& u) const noexcept;
-  // The reference's foot centre of `leg` and its velocity at time t (false: outside the reference).
-  bool reference_foot(std::size_t leg, double t, Eigen::Vector3d& p, Eigen::Vector3d& v) const noexcept;
+  // The reference's foot centres and their velocities at time t (false: outside the reference).
+  bool reference_feet(double t, std::array<Eigen::Vector3d, kLegs>& p, std::array<Eigen::Vector3d, kLegs>& v) const noexcept;
 
   MpcConfig cfg_;
   int n_ = 0;

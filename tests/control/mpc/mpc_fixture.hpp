@@ -36,6 +36,26 @@ struct RobotSetup {
   }
 };
 
+// A hand-made reference knot at time t: the base at `pos` moving at `vcom` (world), the nominal
+// joints, the weight shared by the feet in `contact` (the reference tests' shape of a knot).
+inline msg::ReferenceKnot nominal_knot(const RobotSetup& rs, double t, const Eigen::Vector3d& pos,
+                                       const Eigen::Vector3d& vcom, const ContactFlags& contact) {
+  msg::ReferenceKnot k;
+  k.t = t;
+  for (int i = 0; i < 3; ++i) {
+    k.x[static_cast<std::size_t>(kIdxVcom + i)] = vcom(i);
+    k.x[static_cast<std::size_t>(kIdxPos + i)] = pos(i);
+  }
+  for (std::size_t j = 0; j < msg::kJoints; ++j) k.x[static_cast<std::size_t>(kIdxJoints) + j] = rs.robot.nominal_joints[j];
+  k.contact = contact;
+  int stance = 0;
+  for (bool c : contact) stance += c ? 1 : 0;
+  for (std::size_t i = 0; i < msg::kLegs; ++i) {
+    if (contact[i]) k.u[3 * i + 2] = rs.model->total_mass() * 9.81 / stance;
+  }
+  return k;
+}
+
 inline Gait trot_gait() { return load_gait(source_path("config/gaits.yaml"), "trot"); }
 
 // The trot instance of the oracle check and the benchmarks: standing, commanded forward at

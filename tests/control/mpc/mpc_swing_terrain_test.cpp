@@ -90,12 +90,9 @@ std::unique_ptr<msg::ReferenceTrajectory> rising_reference(const testing::RobotS
   auto ref = std::make_unique<msg::ReferenceTrajectory>();
   const double dt = 0.015;
   for (double t = 0; t <= 1.5 && ref->count < msg::kMaxReferenceKnots; t += dt) {
-    msg::ReferenceKnot& k = ref->knots[ref->count++];
-    k.t = t;
-    k.x[kIdxPos + 2] = rs.robot.nominal_base_height + rise * std::min(t / duration, 1.0);
-    k.x[kIdxVcom + 2] = t < duration ? rise / duration : 0.0;
-    for (std::size_t j = 0; j < msg::kJoints; ++j) k.x[static_cast<std::size_t>(kIdxJoints) + j] = rs.robot.nominal_joints[j];
-    for (std::size_t i = 0; i < msg::kLegs; ++i) k.u[3 * i + 2] = rs.model->total_mass() * 9.81 / 4;
+    ref->knots[ref->count++] = testing::nominal_knot(
+        rs, t, Eigen::Vector3d(0.0, 0.0, rs.robot.nominal_base_height + rise * std::min(t / duration, 1.0)),
+        Eigen::Vector3d(0.0, 0.0, t < duration ? rise / duration : 0.0), ContactFlags{true, true, true, true});
   }
   ref->valid = true;
   return ref;

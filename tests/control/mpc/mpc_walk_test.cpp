@@ -429,21 +429,10 @@ TEST_P(Walking, TracksAReferenceTrajectory) {
   ref->count = 0;
   double x = s.world.start.x;
   for (double t = 0; t <= s.duration + 1.5 && ref->count < msg::kMaxReferenceKnots; t += dt) {
-    msg::ReferenceKnot& k = ref->knots[ref->count++];
-    k.t = t;
     const double vx = v * std::clamp(std::min(t / 0.5, (t_walk - t) / 0.5), 0.0, 1.0);  // trapezoid
-    k.x[kIdxVcom] = vx;
-    k.x[kIdxPos] = x;
-    k.x[kIdxPos + 1] = s.world.start.y;
-    k.x[kIdxPos + 2] = rs.robot.nominal_base_height;
-    for (std::size_t j = 0; j < msg::kJoints; ++j) k.x[uz(kIdxJoints) + j] = rs.robot.nominal_joints[j];
+    ref->knots[ref->count++] = testing::nominal_knot(rs, t, Eigen::Vector3d(x, s.world.start.y, rs.robot.nominal_base_height),
+                                                     Eigen::Vector3d(vx, 0.0, 0.0), gait.contact(t));
     x += vx * dt;
-    k.contact = gait.contact(t);
-    int stance = 0;
-    for (bool c : k.contact) stance += c ? 1 : 0;
-    for (std::size_t i = 0; i < msg::kLegs; ++i) {
-      if (k.contact[i]) k.u[3 * i + 2] = rs.model->total_mass() * 9.81 / stance;
-    }
   }
   ref->valid = true;
   s.reference = ref.get();

@@ -93,7 +93,7 @@ bool stable(const FootholdSearchParams& p, const msg::Stance& s, const Torso& t)
   const double shear = std::max(std::abs(t.x.dot(lf - rf)), std::abs(t.x.dot(lh - rh)));
   const bool sheared = p.stance.max_shear > 0.0 && shear / p.stance.length >= p.stance.max_shear + kTol;
   // Width: max_width_error wider, max_narrowing (where set) narrower.
-  const double narrowing = p.stance.max_narrowing.value_or(p.stance.max_width_error);
+  const double narrowing = p.stance.narrowing();
   const auto width_ok = [&](double w) {
     return w >= p.stance.width ? ok(w, p.stance.width, p.stance.max_width_error) : ok(w, p.stance.width, narrowing);
   };
