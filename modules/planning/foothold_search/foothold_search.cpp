@@ -332,7 +332,10 @@ struct FootholdSearch::Impl {
     return true;
   }
 
-  bool stable(const std::array<std::uint16_t, kLegs>& f, const Vec3& x, const Vec3& z) const {
+  // The six shape measures of a full stance in the frame (x, z), each as its deviation from the
+  // ideal stance over its bound (>= 1: the bound is broken): front and hind width (narrower or
+  // wider), left and right length, front and hind shear.
+  std::array<double, 6> shape_excess(const std::array<std::uint16_t, kLegs>& f, const Vec3& x, const Vec3& z) const {
     const Vec3 y = z.cross(x);
     const Vec3& lf = point[f[kLF]];
     const Vec3& rf = point[f[kRF]];
@@ -342,11 +345,32 @@ struct FootholdSearch::Impl {
     const double n_lim = p.stance.narrowing() * p.stance.width;
     const double l_lim = p.stance.max_length_error * p.stance.length;
     const double s_lim = p.stance.max_shear > 0.0 ? p.stance.max_shear * p.stance.length
-                                                       : std::numeric_limits<double>::infinity();
-    const auto width_ok = [&](double w) { return w >= p.stance.width ? w - p.stance.width < w_lim : p.stance.width - w < n_lim; };
-    return width_ok(y.dot(lf - rf)) && width_ok(y.dot(lh - rh)) &&
-           std::abs(x.dot(lf - lh) - p.stance.length) < l_lim && std::abs(x.dot(rf - rh) - p.stance.length) < l_lim &&
-           std::abs(x.dot(lf - rf)) < s_lim && std::abs(x.dot(lh - rh)) < s_lim;
+                                                  : std::numeric_limits<double>::infinity();
+    const auto width = [&](double w) { return w >= p.stance.width ? (w - p.stance.width) / w_lim : (p.stance.width - w) / n_lim; };
+    return {width(y.dot(lf - rf)),
+            width(y.dot(lh - rh)),
+            std::abs(x.dot(lf - lh) - p.stance.length) / l_lim,
+            std::abs(x.dot(rf - rh) - p.stance.length) / l_lim,
+            std::abs(x.dot(lf - rf)) / s_lim,
+            std::abs(x.dot(lh - rh)) / s_lim};
+  }
+
+  // Stance stability of f (frame x, z), entered from u (its own frame u.x_axis, u.z_axis): every
+  // shape measure inside its bound, or, for a bound u broke, no worse than u's (in u's frame or
+  // measured in f's). A stance the robot already stands in outside a bound (the executed start,
+  // touchdowns some cm off their plan) may step toward the bounds, never away; a bound u kept
+  // stays kept, however the frame turns.
+  bool stable(const std::array<std::uint16_t, kLegs>& f, const ContactModeFamily& u, const Vec3& x, const Vec3& z) const {
+    const std::array<double, 6> e = shape_excess(f, x, z);
+    bool inside = true;
+    for (const double v : e) inside = inside && v < 1.0;
+    if (inside) return true;
+    const std::array<double, 6> eu = shape_excess(u.foot, u.x_axis, u.z_axis);
+    const std::array<double, 6> eu_here = shape_excess(u.foot, x, z);
+    for (std::size_t i = 0; i < e.size(); ++i) {
+      if (!(e[i] < 1.0 || (eu[i] >= 1.0 && e[i] <= std::max(eu[i], eu_here[i])))) return false;
+    }
+    return true;
   }
 
   // Heading of a nominal torso: its x axis's horizontal direction (rad).
@@ -438,7 +462,11 @@ struct FootholdSearch::Impl {
              std::uint8_t next_phase) {
     ++stats.candidates;
     Vec3 t, x, z;
-    if (!nominal_torso(f, t, x, z) || !stable(f, x, z)) {  // stance stability
+    if (!nominal_torso(f, t, x, z)) {
+      ++stats.rejected_degenerate;
+      return;
+    }
+    if (!stable(f, u, x, z)) {
       ++stats.rejected_stability;
       return;
     }

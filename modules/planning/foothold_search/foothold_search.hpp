@@ -17,7 +17,8 @@
 //   stance stability  in the new full stance, |w - w_ideal| / w_ideal < eps_w for the front and
 //                     hind widths and |l - l_ideal| / l_ideal < eps_l for the left and right
 //                     lengths, measured in the stance's nominal torso frame (signed: a left foot
-//                     right of its right foot is a negative width);
+//                     right of its right foot is a negative width); (ours) a bound the stance
+//                     before already breaks (the executed start) may stay broken, no worse;
 //   swing distance    ||p_liftoff - p_touchdown|| <= d_max_swing;
 //   heading           (ours) the new stance's nominal torso heading within max_heading_error of
 //                     q_LG's yaw, or nearer to it than the stance before's;
@@ -216,6 +217,7 @@ struct FootholdSearchStats {
   // search saw when a plan comes back short.
   std::uint64_t rejected_swing_distance = 0;  // touchdown region farther than d_max_swing
   std::uint64_t rejected_reach = 0;           // outside the superquadric
+  std::uint64_t rejected_degenerate = 0;      // full stance with no nominal torso frame
   std::uint64_t rejected_stability = 0;       // full stance outside the ideal stance's errors
   std::uint64_t rejected_heading = 0;         // nominal torso heading off q_LG's by more than max_heading_error
   std::uint64_t rejected_support = 0;         // a torso off the diagonal support line by more than max_support_offset

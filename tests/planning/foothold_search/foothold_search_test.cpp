@@ -247,9 +247,10 @@ TEST(FootholdSearch, CostEqualsExhaustiveSearchOnSmallInstances) {
 // A* (weight 1, unbounded) against the exhaustive oracle on `seeds` small instances, with the
 // parameters changed by `set` per seed: the plan is valid, and its cost the oracle's optimum
 // wherever the oracle's depth covers it. Returns the plans compared; `rejected_support` counts
-// the searches whose support-line rule rejected a stance.
+// the searches whose support-line rule rejected a stance, `from_broken_start` the plans that
+// reach the goal from a start outside the stance bounds.
 int compare_with_oracle(std::uint32_t seeds, const std::function<void(FootholdSearchParams&, std::uint32_t)>& set,
-                        int* rejected_support = nullptr) {
+                        int* rejected_support = nullptr, int* from_broken_start = nullptr) {
   int compared = 0;
   for (std::uint32_t seed = 0; seed < seeds; ++seed) {
     FootholdSearchParams p = go2();
@@ -268,6 +269,10 @@ int compare_with_oracle(std::uint32_t seeds, const std::function<void(FootholdSe
     EXPECT_EQ(check::check_plan(*inst.regions, p, inst.req, plan).error, "") << "seed " << seed;
     if (rejected_support != nullptr && search.stats().rejected_support > 0) ++*rejected_support;
     const check::OracleResult o = check::exhaustive(*inst.regions, p, inst.req, 4);
+    if (from_broken_start != nullptr && plan.status == msg::PlanStatus::kReachedGoal &&
+        !check::stable(p, inst.req.start, t0)) {
+      ++*from_broken_start;
+    }
     if (plan.status == msg::PlanStatus::kReachedGoal && plan.count <= 5) {
       EXPECT_TRUE(std::isfinite(o.cost)) << "seed " << seed;
       EXPECT_NEAR(search.stats().plan_cost, o.cost, 1e-9) << "seed " << seed;
@@ -716,13 +721,15 @@ TEST(FootholdSearch, TorsosOfADiagonalSwingStayNearTheStanceFeetsLine) {
   EXPECT_LE(worst[1], kBound + 1e-9);
 }
 
-// The flat walk planned with a stance rule off and on (set(p, on)), and measure(plan) of each.
+// The flat walk planned with a stance rule off and on (set(p, on)), and measure(plan) of each;
+// from a start with its feet start_half_width either side of the centre line where it is set.
 using PlanMeasure = std::function<double(const msg::PlanarRegions&, const FootholdSearchParams&, const msg::FootholdPlan&)>;
 std::array<double, 2> flat_walk_off_and_on(const std::function<void(FootholdSearchParams&, bool)>& set,
-                                           const PlanMeasure& measure) {
+                                           const PlanMeasure& measure, double start_half_width = 0.0) {
   std::array<double, 2> m{0.0, 0.0};
   for (const bool on : {false, true}) {
     Flat f;
+    if (start_half_width > 0.0) f.req.start = scenes::snap_stance(f.sc->regions, 0.0, 0.0, 0.0, 0.175, start_half_width);
     f.p.max_expansions = 50000;
     set(f.p, on);
     FootholdSearch s(f.p);
@@ -767,21 +774,25 @@ TEST(FootholdSearch, StanceShearStaysWithinItsBound) {
   EXPECT_LT(worst[1], kBound + 1e-9);
 }
 
-// stance.max_narrowing: no stance after the start is narrower than the bound allows, relative to
-// w_ideal, though wider ones keep max_width_error (the plan checker applies both independently).
+// stance.max_narrowing: from a start 0.30 m wide, with w_ideal 0.23 m, a stance cost of 1 draws
+// the feet onto the tiles 0.20 m apart (0.87 w_ideal); bounded at 0.1 no stance is narrower than
+// 0.9 w_ideal, though wider ones keep max_width_error (the plan checker applies both
+// independently).
 TEST(FootholdSearch, StanceNarrowingStaysWithinItsBound) {
   constexpr double kNarrowing = 0.1;
   const auto narrowest = flat_walk_off_and_on(
       [](FootholdSearchParams& p, bool on) {
-        p.stance_cost = 0.0;
+        p.stance.width = 0.23;
+        p.stance_cost = 1.0;
         const double narrowing = kNarrowing;  // read, not bound to a reference: no capture needed
         p.stance.max_narrowing = on ? std::optional<double>(narrowing) : std::nullopt;
       },
       [](const msg::PlanarRegions& regions, const FootholdSearchParams& p, const msg::FootholdPlan& plan) {
         double n = INFINITY;
-        for_each_pair_offset(regions, p, plan, 1, [&](double, double side) { n = std::min(n, side); });
+        for_each_pair_offset(regions, p, plan, 0, [&](double, double side) { n = std::min(n, side); });
         return n / p.stance.width;
-      });
+      },
+      0.15);
   ASSERT_FALSE(HasFatalFailure());
   std::printf("narrowest stance: %.3f w_ideal with max_width_error %.2f, %.3f with max_narrowing %.2f\n", narrowest[0],
               Flat().p.stance.max_width_error, narrowest[1], kNarrowing);
@@ -803,6 +814,54 @@ TEST(FootholdSearch, StanceShearRuleEqualsExhaustiveSearch) {
     p.gait = seed % 2 == 1 ? Gait::kStaticWalk : Gait::kStandingTrot;
   });
   EXPECT_GE(compared, 5);
+}
+
+// A start the robot already stands in with its front and hind pairs 0.60 m apart (w_ideal 0.25,
+// bound 0.375) and 0.60 m long (l_ideal 0.35, bound 0.525), as an executed stance can be: the
+// search may not turn it away (the stalls of docs/benchmark.md). It walks to the goal, the
+// lengths come back inside their bound, and no stance on the way breaks a bound further than the
+// stance before it did (the checker's own rule).
+TEST(FootholdSearch, StartOutsideTheStanceBoundsIsNoStall) {
+  Flat f;
+  f.req.start = scenes::snap_stance(f.sc->regions, 0.0, 0.0, 0.0, 0.30, 0.30);
+  f.p.max_expansions = 50000;
+  FootholdSearch s(f.p);
+  msg::FootholdPlan plan;
+  plan_checked(f, s, plan);
+  ASSERT_FALSE(HasFatalFailure());
+  const auto width = [](const msg::Stance& st, std::size_t a, std::size_t b) { return st.foot[a][1] - st.foot[b][1]; };
+  const auto length = [](const msg::Stance& st, std::size_t a, std::size_t b) { return st.foot[a][0] - st.foot[b][0]; };
+  const msg::Stance& first = plan.stances[0];
+  const msg::Stance& last = plan.stances[plan.count - 1];
+  std::printf("front width %.3f -> %.3f m, left length %.3f -> %.3f m over %u stances\n", width(first, 0, 1),
+              width(last, 0, 1), length(first, 0, 2), length(last, 0, 2), plan.count);
+  const double w_max = (1.0 + f.p.stance.max_width_error) * f.p.stance.width;
+  const double l_max = (1.0 + f.p.stance.max_length_error) * f.p.stance.length;
+  EXPECT_GT(width(first, 0, 1), w_max);
+  EXPECT_GT(length(first, 0, 2), l_max);
+  for (std::uint32_t k = 1; k < plan.count; ++k) {
+    EXPECT_LE(width(plan.stances[k], 0, 1), width(plan.stances[k - 1], 0, 1) + 1e-9) << "stance " << k;
+    EXPECT_LE(width(plan.stances[k], 2, 3), width(plan.stances[k - 1], 2, 3) + 1e-9) << "stance " << k;
+  }
+  EXPECT_LT(width(last, 0, 1), width(first, 0, 1));
+  EXPECT_LT(length(last, 0, 2), l_max);
+  EXPECT_LT(length(last, 1, 3), l_max);
+  EXPECT_GT(s.stats().rejected_stability, 0u);  // successors wider still are turned away
+}
+
+// The same rule against the exhaustive oracle, from starts half of which break the width bound
+// (0.22-0.34 m stances on tiles 0.14 m apart across, w_ideal 0.25 m, bound 0.0375 m).
+TEST(FootholdSearch, StanceBoundsFromABrokenStartEqualExhaustiveSearch) {
+  int from_broken_start = 0;
+  const int compared = compare_with_oracle(
+      60,
+      [](FootholdSearchParams& p, std::uint32_t seed) {
+        p.stance.max_width_error = 0.15;
+        p.gait = seed % 2 == 1 ? Gait::kStaticWalk : Gait::kStandingTrot;
+      },
+      nullptr, &from_broken_start);
+  EXPECT_GE(compared, 4);
+  EXPECT_GE(from_broken_start, 4);
 }
 
 TEST(FootholdSearch, StepUsesTheBaseStateAndTheTorsoPath) {

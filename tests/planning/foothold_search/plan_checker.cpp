@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -84,22 +85,42 @@ bool in_superquadric(const FootholdSearchParams& p, std::size_t leg, const Eigen
   return sum <= 1.0 + kTol;
 }
 
-bool stable(const FootholdSearchParams& p, const msg::Stance& s, const Torso& t) {
+namespace {
+
+// The stance's six shape deviations over their bounds in the frame t (front and hind width,
+// left and right length, front and hind shear); a bound is broken at >= 1.
+std::array<double, 6> shape_deviation(const FootholdSearchParams& p, const msg::Stance& s, const Torso& t) {
   const Eigen::Vector3d lf = v3(s.foot[0]), rf = v3(s.foot[1]), lh = v3(s.foot[2]), rh = v3(s.foot[3]);
-  const double w_front = t.y.dot(lf - rf), w_hind = t.y.dot(lh - rh);
-  const double l_left = t.x.dot(lf - lh), l_right = t.x.dot(rf - rh);
-  auto ok = [](double v, double ideal, double rel) { return std::abs(v - ideal) / ideal < rel + kTol; };
-  // Shear: the left feet's lead over the right ones along the heading, front and hind pair.
-  const double shear = std::max(std::abs(t.x.dot(lf - rf)), std::abs(t.x.dot(lh - rh)));
-  const bool sheared = p.stance.max_shear > 0.0 && shear / p.stance.length >= p.stance.max_shear + kTol;
   // Width: max_width_error wider, max_narrowing (where set) narrower.
-  const double narrowing = p.stance.narrowing();
-  const auto width_ok = [&](double w) {
-    return w >= p.stance.width ? ok(w, p.stance.width, p.stance.max_width_error) : ok(w, p.stance.width, narrowing);
+  const auto width = [&](double w) {
+    const double rel = w >= p.stance.width ? p.stance.max_width_error : p.stance.narrowing();
+    return std::abs(w - p.stance.width) / (rel * p.stance.width);
   };
-  return width_ok(w_front) && width_ok(w_hind) &&
-         ok(l_left, p.stance.length, p.stance.max_length_error) && ok(l_right, p.stance.length, p.stance.max_length_error) &&
-         !sheared;
+  const auto length = [&](double l) { return std::abs(l - p.stance.length) / (p.stance.max_length_error * p.stance.length); };
+  // Shear: the left feet's lead over the right ones along the heading, front and hind pair.
+  const auto shear = [&](double d) { return p.stance.max_shear > 0.0 ? std::abs(d) / (p.stance.max_shear * p.stance.length) : 0.0; };
+  return {width(t.y.dot(lf - rf)), width(t.y.dot(lh - rh)), length(t.x.dot(lf - lh)),
+          length(t.x.dot(rf - rh)), shear(t.x.dot(lf - rf)), shear(t.x.dot(lh - rh))};
+}
+
+}  // namespace
+
+bool stable(const FootholdSearchParams& p, const msg::Stance& s, const Torso& t) {
+  for (const double d : shape_deviation(p, s, t)) {
+    if (d >= 1.0 + kTol) return false;
+  }
+  return true;
+}
+
+bool stable_after(const FootholdSearchParams& p, const msg::Stance& a, const Torso& ta, const msg::Stance& b,
+                  const Torso& tb) {
+  const std::array<double, 6> db = shape_deviation(p, b, tb), da = shape_deviation(p, a, ta),
+                              da_in_b = shape_deviation(p, a, tb);
+  for (std::size_t i = 0; i < db.size(); ++i) {
+    const bool a_broke = da[i] >= 1.0 - kTol;
+    if (db[i] >= 1.0 + kTol && !(a_broke && db[i] <= std::max(da[i], da_in_b[i]) + kTol)) return false;
+  }
+  return true;
 }
 
 double pose_clearance(const msg::PlanarRegion& g);
@@ -234,7 +255,7 @@ const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchPa
     }
   }
   if (!tb_ok) return "degenerate stance after the transition";
-  if (!stable(p, b, tb)) return "the stance after the transition violates the stance-stability bounds";
+  if (!stable_after(p, a, ta, b, tb)) return "the stance after the transition breaks a stance-stability bound, or one the stance before broke further";
   if (p.max_support_offset > 0.0 &&
       std::max(support_offset(a, moved, ta.p), support_offset(a, moved, tb.p)) > p.max_support_offset + kTol) {
     return "a torso of a two-foot swing lies off the stance feet's line by more than max_support_offset";

@@ -25,6 +25,10 @@ bool nominal_torso(const msg::PlanarRegions& r, const msg::Stance& s, const Foot
 // eq. superquadrics for leg (LF, RF, LH, RH), p in the torso frame.
 bool in_superquadric(const FootholdSearchParams& p, std::size_t leg, const Eigen::Vector3d& local);
 bool stable(const FootholdSearchParams& p, const msg::Stance& s, const Torso& t);
+// Stance stability of b (frame tb) entered from a (frame ta): every bound kept, or each one b
+// breaks already broken by a and no further than a broke it (in ta, or measured in tb).
+bool stable_after(const FootholdSearchParams& p, const msg::Stance& a, const Torso& ta, const msg::Stance& b,
+                  const Torso& tb);
 // The weight of the edge a -> b (torsos ta, tb): the nominal torso distance, the step cost, the
 // stance cost (the feet of b sideways off the ideal stance in tb's frame), the sync cost (two
 // swing feet stepping differently) and the yaw cost.
