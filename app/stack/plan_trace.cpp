@@ -23,12 +23,30 @@ void close_checked(std::FILE* f, const std::string& path) {
   if (std::fclose(f) != 0 || failed) throw std::runtime_error(path + ": writing the plan trace failed");
 }
 
+constexpr const char* kRegionsHeader =
+    "plan,t,region,label,support,area,edge_clearance,origin_x,origin_y,origin_z,normal_x,normal_y,normal_z,vertices\n";
+
+void write_region_row(std::FILE* f, std::size_t plan, double t, const msg::PlanarRegion& r) {
+  const math::Pose w = msg::to_pose(r.world_T_region);
+  std::fprintf(f, "%zu,%.3f,%u,%d,%u,%.5f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,", plan, t, r.id, static_cast<int>(r.label),
+               r.support, r.area, r.edge_clearance, w.translation.x(), w.translation.y(), w.translation.z(), r.normal[0],
+               r.normal[1], r.normal[2]);
+  const std::size_t nv = std::min<std::size_t>(r.n_vertices, msg::kMaxRegionVertices);
+  for (std::size_t v = 0; v < nv; ++v) {
+    const math::Vec3 p = w * math::Vec3(r.boundary[v][0], r.boundary[v][1], 0.0);
+    std::fprintf(f, "%s%.4f %.4f %.4f", v == 0 ? "" : ";", p.x(), p.y(), p.z());
+  }
+  std::fprintf(f, "\n");
+}
+
 }  // namespace
 
-PlanTrace::PlanTrace(std::size_t capacity) : entries_(capacity) {}
+PlanTrace::PlanTrace(std::size_t capacity)
+    : entries_(capacity), last_regions_(std::make_unique<msg::PlanarRegions>()) {}
 
 void PlanTrace::record(double t, const msg::FootholdPlan& plan, const msg::TorsoPath& torso,
                        const msg::PlanarRegions& regions) noexcept {
+  *last_regions_ = regions;
   if (size_ >= entries_.size()) {
     ++dropped_;
     return;
@@ -95,24 +113,23 @@ void PlanTrace::write_csv(const std::string& plans_csv, const std::string& torso
   close_checked(f, torso_csv);
 
   f = open_for_writing(regions_csv);
-  std::fprintf(f, "plan,t,region,label,support,area,edge_clearance,origin_x,origin_y,origin_z,normal_x,normal_y,normal_z,vertices\n");
+  std::fprintf(f, "%s", kRegionsHeader);
   for (std::size_t i = 0; i < size_; ++i) {
     const Entry& e = entries_[i];
-    for (std::uint32_t k = 0; k < e.n_regions; ++k) {
-      const msg::PlanarRegion& r = e.regions[k];
-      const math::Pose w = msg::to_pose(r.world_T_region);
-      std::fprintf(f, "%zu,%.3f,%u,%d,%u,%.5f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,", i, e.t, r.id, static_cast<int>(r.label),
-                   r.support, r.area, r.edge_clearance, w.translation.x(), w.translation.y(), w.translation.z(),
-                   r.normal[0], r.normal[1], r.normal[2]);
-      const std::size_t nv = std::min<std::size_t>(r.n_vertices, msg::kMaxRegionVertices);
-      for (std::size_t v = 0; v < nv; ++v) {
-        const math::Vec3 p = w * math::Vec3(r.boundary[v][0], r.boundary[v][1], 0.0);
-        std::fprintf(f, "%s%.4f %.4f %.4f", v == 0 ? "" : ";", p.x(), p.y(), p.z());
-      }
-      std::fprintf(f, "\n");
-    }
+    for (std::uint32_t k = 0; k < e.n_regions; ++k) write_region_row(f, i, e.t, e.regions[k]);
   }
   close_checked(f, regions_csv);
+}
+
+void PlanTrace::write_last_regions_csv(const std::string& path) const {
+  std::FILE* f = open_for_writing(path);
+  std::fprintf(f, "%s", kRegionsHeader);
+  if (size_ > 0) {
+    const Entry& e = entries_[size_ - 1];
+    const std::uint32_t n = std::min<std::uint32_t>(last_regions_->count, static_cast<std::uint32_t>(msg::kMaxRegions));
+    for (std::uint32_t k = 0; k < n; ++k) write_region_row(f, size_ - 1, e.t, last_regions_->regions[k]);
+  }
+  close_checked(f, path);
 }
 
 }  // namespace quadpips::app

@@ -5,10 +5,12 @@
 // and regions each stance took, and those regions' shapes). Plans go into a buffer sized at
 // start-up: record() allocates nothing, locks nothing and drops (and counts) what does not fit.
 // write_csv() runs after the run, with the report: plans.csv (one row per stance),
-// torso_paths.csv (one row per pose) and regions.csv (one row per region a plan's feet stand on).
+// torso_paths.csv (one row per pose), regions.csv (one row per region a plan's feet stand on) and
+// last_plan_regions.csv (every region the last plan was made on: what a stall saw).
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -34,6 +36,8 @@ class PlanTrace {
   // area, edge_clearance, origin x y z, normal x y z, vertices (world "x y z" triples, CCW,
   // separated by ';'). Throws std::runtime_error naming the file.
   void write_csv(const std::string& plans_csv, const std::string& torso_csv, const std::string& regions_csv) const;
+  // Every region of the last recorded plan, in regions_csv's columns.
+  void write_last_regions_csv(const std::string& path) const;
 
  private:
   struct Entry {
@@ -44,6 +48,7 @@ class PlanTrace {
     std::array<msg::PlanarRegion, kRegionsPerPlan> regions{};
   };
   std::vector<Entry> entries_;
+  std::unique_ptr<msg::PlanarRegions> last_regions_;
   std::size_t size_ = 0;
   std::uint64_t dropped_ = 0;
   std::uint64_t regions_dropped_ = 0;

@@ -1423,7 +1423,7 @@ StackReport Stack::report() const {
     const planning::FootholdSearchStats& fs = s.footholds->search.stats();
     o << "  last plan: " << planning::describe(fs.outcome) << "; " << fs.expansions << " expansions, " << fs.candidates
       << " candidate stances; rejected: swing distance " << fs.rejected_swing_distance << ", reach " << fs.rejected_reach
-      << ", stability " << fs.rejected_stability << ", heading " << fs.rejected_heading << ", support " << fs.rejected_support << ", clearance " << fs.rejected_clearance << ", kinematics "
+      << ", degenerate " << fs.rejected_degenerate << ", stability " << fs.rejected_stability << ", heading " << fs.rejected_heading << ", support " << fs.rejected_support << ", clearance " << fs.rejected_clearance << ", kinematics "
       << fs.rejected_kinematics << "; start feet on regions " << fs.start_on_regions << " of 4\n";
   }
   if (s.trace) o << "trace: " << s.trace->size() << " tracking samples, " << s.trace->dropped() << " dropped (buffer full)\n";
@@ -1496,6 +1496,7 @@ void Stack::write_report(const std::string& dir) const {
     impl_->plan_trace->write_csv((std::filesystem::path(dir) / "plans.csv").string(),
                                  (std::filesystem::path(dir) / "torso_paths.csv").string(),
                                  (std::filesystem::path(dir) / "regions.csv").string());
+    impl_->plan_trace->write_last_regions_csv((std::filesystem::path(dir) / "last_plan_regions.csv").string());
   }
 }
 

@@ -1,6 +1,7 @@
 // app/stack/plan_trace: record() allocates nothing and drops (counting) beyond its capacity;
 // plans.csv has one row per stance with its feet and regions, torso_paths.csv one row per pose
-// of the guiding path, regions.csv one row per region a plan's feet stand on; a file that cannot be written is an error that names it.
+// of the guiding path, regions.csv one row per region a plan's feet stand on, last_plan_regions.csv
+// every region of the last plan; a file that cannot be written is an error that names it.
 #include "stack/plan_trace.hpp"
 
 #include <gtest/gtest.h>
@@ -118,6 +119,27 @@ TEST(PlanTrace, CsvHasEveryStanceAndTorsoPose) {
   EXPECT_EQ(r[3].at("origin_x"), "10.0000");
   EXPECT_EQ(r[3].at("support"), "40");
   EXPECT_EQ(r[3].at("vertices"), "10.0000 1.0000 0.1000;10.2000 1.0000 0.1000;10.0000 1.1000 0.1000");
+}
+
+// Every region the last plan was made on, including those no foot stands on (99), with the last
+// plan's index; with no plan recorded, the header alone.
+TEST(PlanTrace, LastPlanRegionsHaveEveryRegion) {
+  const Inputs in;
+  PlanTrace trace(4);
+  const std::string path = ::testing::TempDir() + "last_plan_regions_test.csv";
+  trace.write_last_regions_csv(path);
+  EXPECT_EQ(testing::read_csv_rows(path).size(), 0u);
+  trace.record(1.25, *in.plan, *in.torso, *in.regions);
+  in.regions->count = 3;  // 99, 0, 2
+  trace.record(1.5, *in.plan, *in.torso, *in.regions);
+  trace.write_last_regions_csv(path);
+  const auto r = testing::read_csv_rows(path);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r[0].at("plan"), "1");
+  EXPECT_EQ(r[0].at("t"), "1.500");
+  EXPECT_EQ(r[0].at("region"), "99");
+  EXPECT_EQ(r[2].at("region"), "2");
+  EXPECT_EQ(r[2].at("vertices"), "2.0000 1.0000 0.1000;2.2000 1.0000 0.1000;2.0000 1.1000 0.1000");
 }
 
 TEST(PlanTrace, UnwritableFileIsNamed) {
