@@ -23,9 +23,9 @@ foothold_search:
   step_cost: 0.01               # m added per transition (ours: prefers fewer steps among ties)
   stance_cost: 0.05             # m per m of the feet sideways off the ideal stance (ours; 0 = the paper)
   yaw_cost: 0.05                # m per rad of heading change between stances (ours; 0 = the paper)
-  max_heading_error: 0.0        # rad, a stance's heading at most this off q_LG's yaw, or turning toward
-                                # it; 0 = any (the paper). Tried pi/8: Go2 27/30, but ANYmal C 13/30
-                                # against 17/30 (docs/benchmark.md)
+  max_heading_error: 0.5        # rad, a stance's heading at most this off q_LG's yaw, or turning toward
+                                # it; 0 = any (the paper). Ours: ANYmal C's stalls on beams and stones
+                                # stood 1.0-1.35 rad off q_LG's yaw (docs/benchmark.md)
   sync_cost: 0.5                # m per m of difference between two swing feet's steps (ours; 0 = the paper)
   min_clearance: 0.02           # m, a touchdown lies this far inside its region (ours: the swing TO's margin;
                                 # 0.03 left the Go2 no candidate on the small superpixel regions of
