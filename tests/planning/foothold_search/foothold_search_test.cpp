@@ -762,7 +762,10 @@ void for_each_pair_offset(const msg::PlanarRegions& regions, const FootholdSearc
 TEST(FootholdSearch, StanceShearStaysWithinItsBound) {
   constexpr double kBound = 0.15;
   const auto worst = flat_walk_off_and_on(
-      [](FootholdSearchParams& p, bool on) { p.stance.max_shear = on ? kBound : 0.0; },
+      [](FootholdSearchParams& p, bool on) {
+        p.stance.max_shear = on ? kBound : 0.0;
+        p.max_heading_error = 0.0;  // on 0.1 m tiles a trot keeps 0.05 m of shear only by turning
+      },
       [](const msg::PlanarRegions& regions, const FootholdSearchParams& p, const msg::FootholdPlan& plan) {
         double w = 0.0;
         for_each_pair_offset(regions, p, plan, 0, [&](double along, double) { w = std::max(w, std::abs(along)); });
