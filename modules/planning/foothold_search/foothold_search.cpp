@@ -355,20 +355,24 @@ struct FootholdSearch::Impl {
             std::abs(x.dot(lh - rh)) / s_lim};
   }
 
-  // Stance stability of f (frame x, z), entered from u (its own frame u.x_axis, u.z_axis): every
-  // shape measure inside its bound, or, for a bound u broke, no worse than u's (in u's frame or
-  // measured in f's). A stance the robot already stands in outside a bound (the executed start,
-  // touchdowns some cm off their plan) may step toward the bounds, never away; a bound u kept
-  // stays kept, however the frame turns.
-  bool stable(const std::array<std::uint16_t, kLegs>& f, const ContactModeFamily& u, const Vec3& x, const Vec3& z) const {
+  // Stance stability of f (frame x, z), entered from u whose shape measures in its own frame
+  // are eu: every shape measure inside its bound, or, for a bound u broke, no worse than u's (in
+  // u's frame or measured in f's). A stance the robot already stands in outside a bound (the
+  // executed start, touchdowns some cm off their plan) may step toward the bounds, never away; a
+  // bound u kept stays kept, however the frame turns.
+  bool stable(const std::array<std::uint16_t, kLegs>& f, const ContactModeFamily& u, const std::array<double, 6>& eu,
+              const Vec3& x, const Vec3& z) const {
     const std::array<double, 6> e = shape_excess(f, x, z);
-    bool inside = true;
-    for (const double v : e) inside = inside && v < 1.0;
-    if (inside) return true;
-    const std::array<double, 6> eu = shape_excess(u.foot, u.x_axis, u.z_axis);
-    const std::array<double, 6> eu_here = shape_excess(u.foot, x, z);
+    bool eu_here_known = false;
+    std::array<double, 6> eu_here{};
     for (std::size_t i = 0; i < e.size(); ++i) {
-      if (!(e[i] < 1.0 || (eu[i] >= 1.0 && e[i] <= std::max(eu[i], eu_here[i])))) return false;
+      if (e[i] < 1.0) continue;
+      if (eu[i] < 1.0) return false;  // the common case: u kept the bound f breaks
+      if (!eu_here_known) {
+        eu_here = shape_excess(u.foot, x, z);
+        eu_here_known = true;
+      }
+      if (e[i] > std::max(eu[i], eu_here[i])) return false;
     }
     return true;
   }
@@ -458,15 +462,16 @@ struct FootholdSearch::Impl {
     return static_cast<std::int32_t>(n_nodes++);
   }
 
-  void offer(const ContactModeFamily& u, std::int32_t ui, const std::array<std::uint16_t, kLegs>& f,
-             std::uint8_t next_phase) {
+  // u_excess: u's shape measures in its own frame (shape_excess), the same for all its successors.
+  void offer(const ContactModeFamily& u, std::int32_t ui, const std::array<double, 6>& u_excess,
+             const std::array<std::uint16_t, kLegs>& f, std::uint8_t next_phase) {
     ++stats.candidates;
     Vec3 t, x, z;
     if (!nominal_torso(f, t, x, z)) {
       ++stats.rejected_degenerate;
       return;
     }
-    if (!stable(f, u, x, z)) {
+    if (!stable(f, u, u_excess, x, z)) {
       ++stats.rejected_stability;
       return;
     }
@@ -525,6 +530,7 @@ struct FootholdSearch::Impl {
   void expand(std::int32_t ui) {
     const ContactModeFamily u = nodes[static_cast<std::size_t>(ui)];
     if (static_cast<std::size_t>(u.depth) + 1 >= msg::kMaxStances) return;
+    const std::array<double, 6> u_excess = shape_excess(u.foot, u.x_axis, u.z_axis);
     const Vec3 y_axis = u.z_axis.cross(u.x_axis);
     const double swing2 = p.max_swing_distance * p.max_swing_distance;
     const std::uint8_t first = (p.acyclic || u.phase == kAnyPhase) ? 0 : u.phase;
@@ -573,7 +579,7 @@ struct FootholdSearch::Impl {
         for (std::size_t i = 0; i < n_cand[0]; ++i) {
           auto f = u.foot;
           f[legs[0]] = cand[0][i];
-          offer(u, ui, f, next_phase);
+          offer(u, ui, u_excess, f, next_phase);
         }
       } else if (n_legs == 2 && n_cand[0] > 0) {
         for (std::size_t i = 0; i < n_cand[0]; ++i) {
@@ -582,7 +588,7 @@ struct FootholdSearch::Impl {
             auto f = u.foot;
             f[legs[0]] = cand[0][i];
             f[legs[1]] = cand[1][j];
-            offer(u, ui, f, next_phase);
+            offer(u, ui, u_excess, f, next_phase);
           }
         }
       }
