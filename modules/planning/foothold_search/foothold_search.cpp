@@ -197,11 +197,13 @@ FootholdSearchParams FootholdSearchParams::from_config(const config::Node& root,
   p.hip = r.get_array<2>("hip", 0.0, 2.0);
   const config::Node rf = r.at("foothold_search");
   rf.expect_only(
-      {"max_swing_distance", "max_support_offset", "preferred_clearance", "clearance_cost", "stance", "reachability"});
+      {"max_swing_distance", "max_support_offset", "preferred_clearance", "clearance_cost", "min_edge_clearance", "stance",
+       "reachability"});
   p.max_swing_distance = rf.get_double("max_swing_distance", 0.01, 3.0);
   p.max_support_offset = rf.get_double_or("max_support_offset", 0.0, 0.0, 1.0);
   p.preferred_clearance = rf.get_double_or("preferred_clearance", 0.0, 0.0, 1.0);
   p.clearance_cost = rf.get_double_or("clearance_cost", 0.0, 0.0, 100.0);
+  p.min_edge_clearance = rf.get_double_or("min_edge_clearance", 0.0, 0.0, 1.0);
   const config::Node st = rf.at("stance");
   st.expect_only({"ideal_width", "ideal_length", "max_width_error", "max_narrowing", "max_length_error", "max_shear"});
   p.stance.width = st.get_double("ideal_width", 0.01, 3.0);
@@ -647,7 +649,8 @@ struct FootholdSearch::Impl {
       normal[i] = nn > 1e-9 ? Vec3(n / nn) : Vec3::UnitZ();
       region_of[i] = static_cast<std::int32_t>(i);
       steppable[i] = r.label == msg::Steppability::kSteppable && nn > 1e-9;
-      fits[i] = p.min_clearance <= 0.0 || msg::region_clearance(r, 0.0, 0.0) >= p.min_clearance;
+      fits[i] = (p.min_clearance <= 0.0 || msg::region_clearance(r, 0.0, 0.0) >= p.min_clearance) &&
+                (p.min_edge_clearance <= 0.0 || msg::real_edge_clearance(r) >= p.min_edge_clearance);
       edge_cost[i] = p.clearance_cost > 0.0
                          ? p.clearance_cost * std::max(0.0, p.preferred_clearance - msg::real_edge_clearance(r))
                          : 0.0;

@@ -170,6 +170,12 @@ struct FootholdSearchParams {
   // the ramp's edge slid off (ramped balance beam). 0: none.
   double preferred_clearance = 0.0;     // m
   double clearance_cost = 0.0;          // m per m
+  // Ours, per robot: a touchdown region's pose must lie this far inside its real edges
+  // (msg::real_edge_clearance). A region narrower than the foot's contact sphere is no foothold:
+  // the crown of a barrier lying across the beam is a level strip a few cm wide that the
+  // steppability network can miss, and a foot stood on it slides off (obstructed balance beam).
+  // 0: any.
+  double min_edge_clearance = 0.0;      // m
   double heuristic_weight = 1.0;        // 1: A* (optimal); > 1: weighted A*, cost <= weight x optimal
   std::uint32_t max_expansions = 4000;
   std::uint32_t max_nodes = 50000;      // storage, sized at construction
@@ -221,7 +227,7 @@ struct FootholdSearchStats {
   std::uint64_t rejected_stability = 0;       // full stance outside the ideal stance's errors
   std::uint64_t rejected_heading = 0;         // nominal torso heading off q_LG's by more than max_heading_error
   std::uint64_t rejected_support = 0;         // a torso off the diagonal support line by more than max_support_offset
-  std::uint64_t rejected_clearance = 0;       // touchdown region too small for the margin
+  std::uint64_t rejected_clearance = 0;       // touchdown region too small for a margin (min_clearance, min_edge_clearance)
   std::uint64_t rejected_kinematics = 0;      // no torso pose reaches the stance (StanceFeasibility)
   std::uint32_t start_on_regions = 0;         // start feet on a region (of 4)
 };

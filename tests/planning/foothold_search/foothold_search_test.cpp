@@ -88,6 +88,8 @@ TEST(FootholdSearchConfig, BadFilesNameTheKey) {
   EXPECT_NE(e.find("robots.go2.foothold_search.max_swing_distance"), std::string::npos) << e;
   e = load_error(replace(text, "max_swing_distance: 0.25", "max_swing_distance: 0.25\n      clearance_cost: -1"));
   EXPECT_NE(e.find("robots.go2.foothold_search.clearance_cost"), std::string::npos) << e;
+  e = load_error(replace(text, "max_swing_distance: 0.25", "max_swing_distance: 0.25\n      min_edge_clearance: -0.01"));
+  EXPECT_NE(e.find("robots.go2.foothold_search.min_edge_clearance"), std::string::npos) << e;
   e = load_error(replace(text, "max_length_error: 0.5", "max_length_error: 0.5\n        max_shear: -0.1"));
   EXPECT_NE(e.find("robots.go2.foothold_search.stance.max_shear"), std::string::npos) << e;
   e = load_error(replace(text, "max_length_error: 0.5", "max_length_error: 0.5\n        max_narrowing: 1.5"));
@@ -553,6 +555,48 @@ TEST(FootholdSearch, RegionsTooSmallForTheClearanceAreNeverUsed) {
       EXPECT_GT(touchdowns_on(plan, ids), 0) << "the band lies across the straight line: without the margin it is used";
     }
   }
+}
+
+// min_edge_clearance (ours): a region whose pose lies nearer its real edges than the foot's
+// radius (a barrier's crown, a level strip a few cm wide) is never a touchdown; regions whose
+// real edges are far, or unknown (the boundary's clearance stands in), still are. The checker's
+// independent rule agrees.
+TEST(FootholdSearch, RegionsNearerTheirRealEdgesThanTheFootAreNeverUsed) {
+  for (const double bound : {0.0, 0.03}) {
+    Flat f;
+    std::vector<std::uint32_t> ids;
+    for (std::uint32_t i = 0; i < f.sc->regions.count; ++i) {
+      auto& r = f.sc->regions.regions[i];
+      const double x = r.world_T_region.translation[0];
+      const bool crown = x > 0.35 && x < 0.45;
+      r.edge_clearance = crown ? 0.02 : (i % 2 == 0 ? 0.5 : -1.0);
+      if (crown) ids.push_back(r.id);
+    }
+    ASSERT_GE(ids.size(), 5u);
+    f.p.min_edge_clearance = bound;
+    f.p.max_expansions = 50000;
+    FootholdSearch s(f.p);
+    msg::FootholdPlan plan;
+    s.plan(f.sc->regions, f.req, plan);
+    ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
+    EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");
+    if (bound > 0.0) {
+      EXPECT_EQ(touchdowns_on(plan, ids), 0);
+      EXPECT_GT(s.stats().rejected_clearance, 0u);
+    } else {
+      EXPECT_GT(touchdowns_on(plan, ids), 0) << "the band lies across the straight line: without the bound it is used";
+    }
+  }
+  // The checker names the rule: the same plan made without the bound fails it with the bound.
+  Flat f;
+  for (std::uint32_t i = 0; i < f.sc->regions.count; ++i) f.sc->regions.regions[i].edge_clearance = 0.02;
+  f.p.max_expansions = 50000;
+  FootholdSearch s(f.p);
+  msg::FootholdPlan plan;
+  s.plan(f.sc->regions, f.req, plan);
+  ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal);
+  f.p.min_edge_clearance = 0.03;
+  EXPECT_NE(check::check_plan(f.sc->regions, f.p, f.req, plan).error.find("min_edge_clearance"), std::string::npos);
 }
 
 // clearance_cost (ours): a touchdown near its region's real edges costs more. On the tiles, a band

@@ -233,6 +233,10 @@ const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchPa
     }
     if (b.region[leg] == a.region[leg]) return "a swing foot lands on the region it lifted off";
     if (p.min_clearance > 0.0 && pose_clearance(*g) < p.min_clearance - kTol) return "a touchdown region is too small for the margin";
+    if (p.min_edge_clearance > 0.0 &&
+        (g->edge_clearance >= 0.0 ? g->edge_clearance : pose_clearance(*g)) < p.min_edge_clearance - kTol) {
+      return "a touchdown lies nearer its region's real edges than min_edge_clearance";
+    }
     for (std::size_t o = 0; o < 4; ++o) {
       if (o != leg && b.region[o] != msg::kNoRegion && b.region[o] == b.region[leg]) {
         return "two feet share a region";
