@@ -96,6 +96,11 @@ robots:
         # along them: |0.85 - 0.60| / 0.60 = 0.42) is rejected and the robot turns sideways (length
         # 0.85 vs 0.79), as in the paper's demonstration.
         max_width_error: 0.3
+        # Ours: a stance may narrow to 0.33 m (w_ideal 0.60 is wider than the 0.5 m beams: with
+        # 0.3 both ways the feet had 4 cm of play there, and stances sheared and stalled). 0.5
+        # (0.30 m) fails the parallel-beams scene: its 0.15 m tiles then give so many 0.30 m
+        # stances that the first plan heads for a dead end (docs/benchmark.md).
+        max_narrowing: 0.45
         max_length_error: 0.3
       reachability:
         # a, b the paper's; c ours: 0.38 reaches the pegboard's 0.30-0.36 m blocks from the ground

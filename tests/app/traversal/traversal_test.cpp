@@ -32,10 +32,10 @@ const Crossing kCrossings[] = {
     {"anymal_c", "rubble"},
     {"anymal_c", "balance_beam"},
     {"anymal_c", "ramped_balance_beam"},
-    {"anymal_c", "ramped_stepping_stones", 2},   // seed 1 is at 92 % when its 60 s run out
+    {"anymal_c", "ramped_stepping_stones"},
     {"anymal_c", "sparse_stepping_stones"},
-    {"anymal_c", "obstructed_balance_beam", 5},  // seed 1 falls at 61 %, seeds 2-3 stall at 40 %, 4 falls
-    {"anymal_c", "winding_balance_beam", 2},     // seed 1 stalls
+    {"anymal_c", "obstructed_balance_beam", 2},  // seed 1 stalls at 66 %
+    {"anymal_c", "winding_balance_beam"},
     {"go2", "ramp"},
     {"go2", "stairs"},
     {"go2", "rubble"},
