@@ -522,6 +522,24 @@ int touchdowns_on(const msg::FootholdPlan& plan, const std::vector<std::uint32_t
   return n;
 }
 
+// Plans across the flat tiles, where a band of regions (ids) lies across the straight line, and
+// checks the plan independently: with a clearance bound on, no touchdown is on the band and the
+// search counts the rejections; with it off, the band is used.
+void expect_band_kept_off(Flat& f, const std::vector<std::uint32_t>& ids, bool bounded) {
+  f.p.max_expansions = 50000;
+  FootholdSearch s(f.p);
+  msg::FootholdPlan plan;
+  s.plan(f.sc->regions, f.req, plan);
+  ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
+  EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");  // checks the clearance
+  if (bounded) {
+    EXPECT_EQ(touchdowns_on(plan, ids), 0);
+    EXPECT_GT(s.stats().rejected_clearance, 0u);
+  } else {
+    EXPECT_GT(touchdowns_on(plan, ids), 0) << "the band lies across the straight line: without the bound it is used";
+  }
+}
+
 // One feasibility model with the swing TO: a touchdown region whose pose lies closer to its
 // boundary than min_clearance (the TO's margin) is never planned on.
 TEST(FootholdSearch, RegionsTooSmallForTheClearanceAreNeverUsed) {
@@ -542,18 +560,7 @@ TEST(FootholdSearch, RegionsTooSmallForTheClearanceAreNeverUsed) {
     const auto ids = narrow_band(f);
     ASSERT_GE(ids.size(), 5u);
     f.p.min_clearance = clearance;
-    f.p.max_expansions = 50000;
-    FootholdSearch s(f.p);
-    msg::FootholdPlan plan;
-    s.plan(f.sc->regions, f.req, plan);
-    ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
-    EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");  // checks the clearance
-    if (clearance > 0.0) {
-      EXPECT_EQ(touchdowns_on(plan, ids), 0);
-      EXPECT_GT(s.stats().rejected_clearance, 0u);
-    } else {
-      EXPECT_GT(touchdowns_on(plan, ids), 0) << "the band lies across the straight line: without the margin it is used";
-    }
+    expect_band_kept_off(f, ids, clearance > 0.0);
   }
 }
 
@@ -574,18 +581,7 @@ TEST(FootholdSearch, RegionsNearerTheirRealEdgesThanTheFootAreNeverUsed) {
     }
     ASSERT_GE(ids.size(), 5u);
     f.p.min_edge_clearance = bound;
-    f.p.max_expansions = 50000;
-    FootholdSearch s(f.p);
-    msg::FootholdPlan plan;
-    s.plan(f.sc->regions, f.req, plan);
-    ASSERT_EQ(plan.status, msg::PlanStatus::kReachedGoal) << describe(s.stats().outcome);
-    EXPECT_EQ(check::check_plan(f.sc->regions, f.p, f.req, plan).error, "");
-    if (bound > 0.0) {
-      EXPECT_EQ(touchdowns_on(plan, ids), 0);
-      EXPECT_GT(s.stats().rejected_clearance, 0u);
-    } else {
-      EXPECT_GT(touchdowns_on(plan, ids), 0) << "the band lies across the straight line: without the bound it is used";
-    }
+    expect_band_kept_off(f, ids, bound > 0.0);
   }
   // The checker names the rule: the same plan made without the bound fails it with the bound.
   Flat f;
