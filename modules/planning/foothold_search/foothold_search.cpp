@@ -649,11 +649,10 @@ struct FootholdSearch::Impl {
       normal[i] = nn > 1e-9 ? Vec3(n / nn) : Vec3::UnitZ();
       region_of[i] = static_cast<std::int32_t>(i);
       steppable[i] = r.label == msg::Steppability::kSteppable && nn > 1e-9;
+      const double edge_clearance = msg::real_edge_clearance(r);
       fits[i] = (p.min_clearance <= 0.0 || msg::region_clearance(r, 0.0, 0.0) >= p.min_clearance) &&
-                (p.min_edge_clearance <= 0.0 || msg::real_edge_clearance(r) >= p.min_edge_clearance);
-      edge_cost[i] = p.clearance_cost > 0.0
-                         ? p.clearance_cost * std::max(0.0, p.preferred_clearance - msg::real_edge_clearance(r))
-                         : 0.0;
+                (p.min_edge_clearance <= 0.0 || edge_clearance >= p.min_edge_clearance);
+      edge_cost[i] = p.clearance_cost > 0.0 ? p.clearance_cost * std::max(0.0, p.preferred_clearance - edge_clearance) : 0.0;
       if (steppable[i]) {
         ++n_step;
         min_x = std::min(min_x, point[i].x());

@@ -125,6 +125,11 @@ bool stable_after(const FootholdSearchParams& p, const msg::Stance& a, const Tor
 
 double pose_clearance(const msg::PlanarRegion& g);
 
+// How far the pose lies inside the region's real edges; the boundary where the region does not say.
+double real_edge_clearance(const msg::PlanarRegion& g) {
+  return g.edge_clearance >= 0.0 ? g.edge_clearance : pose_clearance(g);
+}
+
 double edge_cost(const msg::PlanarRegions& r, const FootholdSearchParams& p, const Torso& ta, const Torso& tb,
                  const msg::Stance& a, const msg::Stance& b) {
   double c = (tb.p - ta.p).norm() + p.step_cost;
@@ -134,8 +139,7 @@ double edge_cost(const msg::PlanarRegions& r, const FootholdSearchParams& p, con
     if (same_foot(a, b, leg)) continue;
     const msg::PlanarRegion* g = find_region(r, b.region[leg]);
     if (g == nullptr) continue;
-    const double clearance = g->edge_clearance >= 0.0 ? g->edge_clearance : pose_clearance(*g);
-    c += p.clearance_cost * std::max(0.0, p.preferred_clearance - clearance);
+    c += p.clearance_cost * std::max(0.0, p.preferred_clearance - real_edge_clearance(*g));
   }
   // Ideal lateral place of foot i: +-w/2 across the torso frame, left positive.
   for (std::size_t leg = 0; leg < 4; ++leg) {
@@ -233,8 +237,7 @@ const char* transition_error(const msg::PlanarRegions& r, const FootholdSearchPa
     }
     if (b.region[leg] == a.region[leg]) return "a swing foot lands on the region it lifted off";
     if (p.min_clearance > 0.0 && pose_clearance(*g) < p.min_clearance - kTol) return "a touchdown region is too small for the margin";
-    if (p.min_edge_clearance > 0.0 &&
-        (g->edge_clearance >= 0.0 ? g->edge_clearance : pose_clearance(*g)) < p.min_edge_clearance - kTol) {
+    if (p.min_edge_clearance > 0.0 && real_edge_clearance(*g) < p.min_edge_clearance - kTol) {
       return "a touchdown lies nearer its region's real edges than min_edge_clearance";
     }
     for (std::size_t o = 0; o < 4; ++o) {
