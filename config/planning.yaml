@@ -13,6 +13,11 @@ torso_search:
 foothold_search:
   gait: standing_trot           # standing_trot | trot | static_walk: the swing-set cycle
   acyclic: false                # true: any diagonal pair or single foot may swing next
+  acyclic_when_stuck: true      # ours: where the gait's swing sets lead nowhere from a stance for
+                                # stuck_time, plan again acyclically (a sheared or twisted stance has
+                                # no diagonal step, one foot at a time straightens it; README-planning.md)
+  stuck_time: 1.0               # s, [0, 60]: most such plans are transient (the next regions update
+                                # leads on); retrying those at once made ANYmal C fall on the ramped beam
   torso_placement: normal       # normal: mean foothold + h_nom along the mean normal (the paper);
                                 # gravity: that torso moved horizontally over the mean foothold (ours,
                                 # README-planning.md; tried: ANYmal C 17/30 -> 12/30, docs/benchmark.md)

@@ -709,6 +709,7 @@ struct FootholdSearchTask final : Task {
   msg::BaseState state{};
   msg::TorsoPath torso{};
   std::uint64_t plans = 0;
+  std::uint64_t acyclic_retries = 0;  // plans from the acyclic retry (acyclic_when_stuck)
   msg::PlanStatus last_status = msg::PlanStatus::kNone;
   std::uint32_t last_count = 0;
   // With a swing_to row the plans are made on its requests (the replan channel: a reference
@@ -735,6 +736,7 @@ struct FootholdSearchTask final : Task {
     const msg::FootholdPlan& plan =
         on_request && request.continuation ? search.continue_from(regions, request, torso) : search.step(regions, state, torso);
     ++plans;
+    if (search.stats().acyclic_retry) ++acyclic_retries;
     if (trace != nullptr) trace->record(to_seconds(c.t_release), plan, torso, regions);
     last_status = plan.status;
     last_count = plan.count;
@@ -1419,7 +1421,8 @@ StackReport Stack::report() const {
     r.last_plan_stances = s.footholds->last_count;
     o << "footholds: " << s.footholds->plans << " plans (" << s.footholds->skipped << " releases without a request), the last with "
       << s.footholds->last_count
-      << " stances (status " << static_cast<int>(s.footholds->last_status) << ")\n";
+      << " stances (status " << static_cast<int>(s.footholds->last_status) << "); " << s.footholds->acyclic_retries
+      << " planned again acyclically, the gait's swing set stuck\n";
     const planning::FootholdSearchStats& fs = s.footholds->search.stats();
     o << "  last plan: " << planning::describe(fs.outcome) << "; " << fs.expansions << " expansions, " << fs.candidates
       << " candidate stances; rejected: swing distance " << fs.rejected_swing_distance << ", reach " << fs.rejected_reach

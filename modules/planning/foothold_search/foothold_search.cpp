@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/bounded_heap.hpp"
+#include "common/clock.hpp"
 #include "common/config/config.hpp"
 #include "common/math/se3.hpp"
 #include "common/msg/region_geometry.hpp"
@@ -173,11 +174,13 @@ FootholdSearchParams FootholdSearchParams::from_config(const config::Node& root,
 
   FootholdSearchParams p;
   const config::Node fs = root.at("foothold_search");
-  fs.expect_only({"gait", "acyclic", "goal_tolerance", "final_goal_tolerance", "step_cost", "stance_cost", "yaw_cost", "max_heading_error", "sync_cost", "min_clearance",
+  fs.expect_only({"gait", "acyclic", "acyclic_when_stuck", "stuck_time", "goal_tolerance", "final_goal_tolerance", "step_cost", "stance_cost", "yaw_cost", "max_heading_error", "sync_cost", "min_clearance",
                   "heuristic_weight", "max_expansions", "max_nodes", "max_time_ms", "reach_frame", "torso_placement"});
   const std::string gait = fs.get_enum("gait", {"standing_trot", "trot", "static_walk"});
   p.gait = gait == "trot" ? Gait::kTrot : gait == "static_walk" ? Gait::kStaticWalk : Gait::kStandingTrot;
   p.acyclic = fs.get_bool("acyclic");
+  p.acyclic_when_stuck = fs.get_bool_or("acyclic_when_stuck", false);
+  p.stuck_time = fs.get_double_or("stuck_time", 0.0, 0.0, 60.0);
   p.reach_at_touchdown = fs.get_enum_or("reach_frame", "liftoff", {"liftoff", "touchdown"}) == "touchdown";
   p.torso_over_feet = fs.get_enum_or("torso_placement", "normal", {"normal", "gravity"}) == "gravity";
   p.goal_tolerance = fs.get_double("goal_tolerance", 0.0, 10.0);
@@ -273,6 +276,10 @@ struct FootholdSearch::Impl {
   double goal_yaw = 0.0;  // q_LG's heading (rad)
   double tolerance = 0.25;  // of this plan: goal_tolerance, or final_goal_tolerance at the global goal
   double h_scale = 1.0;  // heuristic per metre of distance beyond the tolerance (see plan())
+  // acyclic_when_stuck: since when (t_sample) the gait's cycle has led nowhere from stuck_feet.
+  static constexpr double kSameStart = 0.02;  // m, per foot: the robot standing on one stance
+  TimeNs stuck_since = -1;
+  std::array<Vec3, kLegs> stuck_feet{};
   FootholdSearchStats stats;
   msg::FootholdPlan out;
 
@@ -627,8 +634,9 @@ struct FootholdSearch::Impl {
     stats.goal_distance = e.goal_distance;
   }
 
+  using Clock = std::chrono::steady_clock;
+
   void plan(const msg::PlanarRegions& regions, const FootholdRequest& req, msg::FootholdPlan& plan) {
-    using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
     stats = FootholdSearchStats{};
     plan.t_sample = regions.t_sample;
@@ -706,6 +714,47 @@ struct FootholdSearch::Impl {
     // one edge weight along an edge: admissible and consistent.
     const double d_torso_max = 0.5 * p.max_swing_distance + 2.0 * p.nominal_torso_height * std::min(1.0, max_tilt_sin);
     h_scale = p.heuristic_weight * (1.0 + p.step_cost / d_torso_max);
+
+    search(regions, req, plan, t0);
+    if (stuck_long_enough(req, plan, regions.t_sample)) {
+      // No swing set of the gait's has led on from this start: any diagonal pair or single foot,
+      // within what is left of the expansion and time budgets (one bound for both searches).
+      p.acyclic = true;
+      cycle = swing_cycle(p.gait, true);
+      search(regions, req, plan, t0);
+      p.acyclic = false;
+      cycle = swing_cycle(p.gait, false);
+      stats.acyclic_retry = true;
+    }
+  }
+
+  // acyclic_when_stuck: updates how long the gait's cycle has led nowhere from this start (plan:
+  // the cyclic search's) and says whether that is stuck_time. A continuation's requested phase
+  // counts neither way: the robot then stops and plans from its stance.
+  bool stuck_long_enough(const FootholdRequest& req, const msg::FootholdPlan& plan, TimeNs t) {
+    if (p.acyclic || req.first_phase >= 0) return false;
+    if (plan.count != 1 || stats.outcome == FootholdOutcome::kReachedGoal) {
+      stuck_since = -1;
+      return false;
+    }
+    bool same_start = stuck_since >= 0;
+    for (std::size_t leg = 0; leg < kLegs && same_start; ++leg)
+      same_start = (to_vec(req.start.foot[leg]) - stuck_feet[leg]).norm() <= kSameStart;
+    if (!same_start) {
+      stuck_since = t;
+      for (std::size_t leg = 0; leg < kLegs; ++leg) stuck_feet[leg] = to_vec(req.start.foot[leg]);
+    }
+    stats.stuck_for = to_seconds(t - stuck_since);
+    return p.acyclic_when_stuck && stats.stuck_for >= p.stuck_time;
+  }
+
+  // A* from req.start over the points and grid plan() set up.
+  void search(const msg::PlanarRegions& regions, const FootholdRequest& req, msg::FootholdPlan& plan,
+              Clock::time_point t0) {
+    plan.count = 0;
+    plan.status = msg::PlanStatus::kNoPlan;
+    capacity_hit = false;
+    n_nodes = 0;
 
     // Start family.
     goal = to_vec(req.local_goal.translation);

@@ -9,7 +9,7 @@
 // expanding a family enumerates the candidates that satisfy, in order,
 //   contact sequence  the swing set is the gait's next one (trot / standing trot: LF+RH then
 //                     RF+LH; static walk: LH, LF, RH, RF); acyclic mode: any diagonal pair or
-//                     single foot;
+//                     single foot (ours: acyclic_when_stuck, where the cycle leads nowhere);
 //   reachability      each touchdown region's pose lies inside the foot's superquadric (eq.
 //                     superquadrics) placed in the current nominal torso frame (or, with
 //                     reach_at_touchdown, in the new stance's); it differs from
@@ -123,6 +123,15 @@ struct FootholdSearchParams {
   SuperquadricReach reach{};
   Gait gait = Gait::kStandingTrot;
   bool acyclic = false;
+  // Ours: when the gait's swing sets have led nowhere from the same start for stuck_time (each
+  // plan the start alone, the goal not reached, no first phase requested), plan again
+  // acyclically (any diagonal pair or single foot; the paper's contact mode families allow
+  // both). A stance sheared across a beam or twisted over a barrier has no stable diagonal step,
+  // yet one foot at a time straightens it; the robot otherwise stood on it until the time limit.
+  // Most such plans are transient (the next regions update gives a diagonal step): the wait
+  // leaves those to the gait. Ignored in acyclic mode.
+  bool acyclic_when_stuck = false;
+  double stuck_time = 0.0;              // s, measured on the regions' t_sample
   // Reachability in the current nominal torso frame, where the feet lift off (the paper), or in
   // the new stance's, where they touch down (the swing TO moves the torso across the transition,
   // so touchdown is where the leg must reach; lets a short robot cross stones pitched at half
@@ -230,6 +239,10 @@ struct FootholdSearchStats {
   std::uint64_t rejected_clearance = 0;       // touchdown region too small for a margin (min_clearance, min_edge_clearance)
   std::uint64_t rejected_kinematics = 0;      // no torso pose reaches the stance (StanceFeasibility)
   std::uint32_t start_on_regions = 0;         // start feet on a region (of 4)
+  // The gait's cycle had no successor and the plan is the acyclic retry's (acyclic_when_stuck);
+  // the counts above then sum both searches.
+  bool acyclic_retry = false;
+  double stuck_for = 0.0;  // s the gait's cycle has led nowhere from this start (0: it leads on)
 };
 
 // A kinematic check of a full stance that the planner shares with the whole-body planner after

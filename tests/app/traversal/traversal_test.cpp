@@ -34,7 +34,7 @@ const Crossing kCrossings[] = {
     {"anymal_c", "ramped_balance_beam"},
     {"anymal_c", "ramped_stepping_stones"},
     {"anymal_c", "sparse_stepping_stones"},
-    {"anymal_c", "obstructed_balance_beam", 2},  // seed 1 stalls at 66 %
+    {"anymal_c", "obstructed_balance_beam"},
     {"anymal_c", "winding_balance_beam"},
     {"go2", "ramp"},
     {"go2", "stairs"},

@@ -65,6 +65,8 @@ TEST(FootholdSearchConfig, ReadsBothRobotsAsConfigured) {
   EXPECT_DOUBLE_EQ(g.hip[0], 0.1934);
   EXPECT_EQ(g.gait, Gait::kStandingTrot);
   EXPECT_FALSE(g.acyclic);
+  EXPECT_TRUE(g.acyclic_when_stuck);  // ours (planning.yaml)
+  EXPECT_DOUBLE_EQ(g.stuck_time, 1.0);
   EXPECT_FALSE(g.torso_over_feet);  // the paper's (planning.yaml: torso_placement normal)
   const FootholdSearchParams a = FootholdSearchParams::load(scenes::planning_config_path(), "anymal_c");
   EXPECT_DOUBLE_EQ(a.reach.semi_axes[0], 0.35);
@@ -96,6 +98,10 @@ TEST(FootholdSearchConfig, BadFilesNameTheKey) {
   EXPECT_NE(e.find("robots.go2.foothold_search.stance.max_narrowing"), std::string::npos) << e;
   e = load_error(replace(text, "semi_axes: [0.200, 0.150, 0.220]", "semi_axes: [0.2, 0.15]"));
   EXPECT_NE(e.find("semi_axes"), std::string::npos) << e;
+  e = load_error(replace(text, "acyclic_when_stuck: true", "acyclic_when_stuck: sometimes"));
+  EXPECT_NE(e.find("foothold_search.acyclic_when_stuck"), std::string::npos) << e;
+  e = load_error(replace(text, "stuck_time: 1.0", "stuck_time: -1"));
+  EXPECT_NE(e.find("foothold_search.stuck_time"), std::string::npos) << e;
   e = load_error(text, "spot");
   EXPECT_NE(e.find("no robot 'spot'"), std::string::npos) << e;
   e = load_error(replace(text, "gait: standing_trot", "reach_frame: sideways\n  gait: standing_trot"));
@@ -199,6 +205,7 @@ TEST(FootholdSearch, CostEqualsExhaustiveSearchOnSmallInstances) {
     p.max_nodes = 50000;
     p.gait = seed % 3 == 1 ? Gait::kStaticWalk : Gait::kStandingTrot;
     p.acyclic = seed % 3 == 2;
+    p.acyclic_when_stuck = false;  // the search itself (the retry: AcyclicRetry... below)
     SmallInstance inst = small_instance(seed, 0.0);
     check::Torso t0;
     ASSERT_TRUE(check::nominal_torso(*inst.regions, inst.req.start, p, t0));
@@ -260,6 +267,7 @@ int compare_with_oracle(std::uint32_t seeds, const std::function<void(FootholdSe
     p.heuristic_weight = 1.0;
     p.max_time_ms = 0;
     p.max_expansions = 1000000;
+    p.acyclic_when_stuck = false;
     set(p, seed);
     SmallInstance inst = small_instance(seed, 0.0);
     check::Torso t0;
@@ -1026,6 +1034,123 @@ TEST(FootholdSearch, ContinuationPlansOnFromTheLastStanceWithTheNextSwingSet) {
   }
 }
 
+// A Go2 stance on four 0.1 m tiles with one more tile, 0.1 m ahead of LH: no diagonal pair has a
+// touchdown for both its feet, so the gait's cycle has no successor; LH alone can step.
+struct OneFreeTile {
+  msg::PlanarRegions regions{};
+  FootholdSearchParams p = go2();
+  FootholdRequest req;
+  std::uint32_t free_tile = 0;
+  OneFreeTile() {
+    p.max_time_ms = 0;
+    p.stuck_time = 0.0;  // retry at once (the wait: AcyclicRetryWaitsForTheSameStartToStayStuck)
+    const double hl = 0.5 * p.stance.length, hw = 0.5 * p.stance.width;
+    for (const double x : {hl, -hl})
+      for (const double y : {hw, -hw}) scenes::add_rect(regions, x, y, 0.0, 0.0, 0.1, 0.1);
+    free_tile = scenes::add_rect(regions, -hl + 0.1, hw, 0.0, 0.0, 0.1, 0.1);
+    req.start = scenes::snap_stance(regions, 0.0, 0.0, 0.0, hl, hw);
+    req.local_goal = scenes::pose_xy_yaw(1.0, 0.0, p.nominal_torso_height, 0.0);
+  }
+};
+
+TEST(FootholdSearch, AcyclicRetryStepsOneFootWhereTheGaitsCycleIsStuck) {
+  OneFreeTile f;
+  f.p.acyclic_when_stuck = false;
+  FootholdSearch cyclic(f.p);
+  msg::FootholdPlan plan;
+  cyclic.plan(f.regions, f.req, plan);
+  ASSERT_EQ(plan.count, 1u) << "the scene must leave the gait's cycle no successor";
+  EXPECT_EQ(cyclic.stats().outcome, FootholdOutcome::kExhausted);
+  EXPECT_FALSE(cyclic.stats().acyclic_retry);
+
+  f.p.acyclic_when_stuck = true;
+  FootholdSearch retry(f.p);
+  retry.plan(f.regions, f.req, plan);
+  ASSERT_EQ(plan.count, 2u) << describe(retry.stats().outcome);
+  EXPECT_TRUE(retry.stats().acyclic_retry);
+  EXPECT_EQ(plan.stances[1].region[kLH], f.free_tile);
+  for (const std::size_t leg : {kLF, kRF, kRH}) EXPECT_EQ(plan.stances[1].region[leg], plan.stances[0].region[leg]);
+  // Valid as an acyclic plan, and the acyclic optimum (the exhaustive oracle) toward the goal.
+  FootholdSearchParams acyclic = f.p;
+  acyclic.acyclic = true;
+  EXPECT_EQ(check::check_plan(f.regions, acyclic, f.req, plan).error, "");
+  EXPECT_EQ(check::check_plan(f.regions, f.p, f.req, plan).error, "");  // the checker allows the retry
+  FootholdSearchParams strict = f.p;
+  strict.acyclic_when_stuck = false;
+  EXPECT_NE(check::check_plan(f.regions, strict, f.req, plan).error, "");
+  EXPECT_TRUE(retry.params().acyclic_when_stuck && !retry.params().acyclic);  // the retry leaves the mode as it was
+
+  // A continuation's requested phase is not retried (the robot stops and plans from its stance).
+  for (const int phase : {0, 1}) {
+    FootholdRequest cont = f.req;
+    cont.first_phase = phase;
+    retry.plan(f.regions, cont, plan);
+    EXPECT_EQ(plan.count, 1u) << "phase " << phase;
+    EXPECT_FALSE(retry.stats().acyclic_retry) << "phase " << phase;
+  }
+
+  // The next plan, with the free tile taken, finds the cycle stuck again and retries again; on
+  // flat ground the cycle has successors and no retry happens.
+  Flat flat;
+  flat.p.acyclic_when_stuck = true;
+  FootholdSearch on_flat(flat.p);
+  on_flat.plan(flat.sc->regions, flat.req, plan);
+  EXPECT_FALSE(on_flat.stats().acyclic_retry);
+  flat.p.acyclic_when_stuck = false;
+  msg::FootholdPlan plain;
+  FootholdSearch(flat.p).plan(flat.sc->regions, flat.req, plain);
+  EXPECT_EQ(plan.count, plain.count);
+  EXPECT_EQ(plan.stances[plan.count - 1].foot, plain.stances[plain.count - 1].foot);
+}
+
+// The retry waits until the gait's cycle has led nowhere from the same start for stuck_time (on
+// the regions' t_sample); a start that moved, or a plan that leads on, starts the wait again.
+TEST(FootholdSearch, AcyclicRetryWaitsForTheSameStartToStayStuck) {
+  OneFreeTile f;
+  f.p.stuck_time = 1.0;
+  FootholdSearch s(f.p);
+  msg::FootholdPlan plan;
+  auto plan_at = [&](double t, const FootholdRequest& req) {
+    f.regions.t_sample = static_cast<TimeNs>(t * 1e9);
+    s.plan(f.regions, req, plan);
+    return s.stats().acyclic_retry;
+  };
+  EXPECT_FALSE(plan_at(10.0, f.req));
+  EXPECT_DOUBLE_EQ(s.stats().stuck_for, 0.0);
+  EXPECT_FALSE(plan_at(10.5, f.req));
+  EXPECT_NEAR(s.stats().stuck_for, 0.5, 1e-9);
+  EXPECT_EQ(plan.count, 1u);
+  EXPECT_TRUE(plan_at(11.0, f.req));
+  EXPECT_EQ(plan.count, 2u);
+  EXPECT_TRUE(plan_at(11.1, f.req));  // still the same start: retried again
+  // The start moved by more than the robot's own sway: the wait starts again.
+  FootholdRequest moved = f.req;
+  moved.start.foot[kRF][0] += 0.03;
+  EXPECT_FALSE(plan_at(11.2, moved));
+  EXPECT_DOUBLE_EQ(s.stats().stuck_for, 0.0);
+  EXPECT_FALSE(plan_at(12.1, moved));
+  EXPECT_TRUE(plan_at(12.2, moved));
+  // A continuation's requested phase neither retries nor restarts the wait.
+  FootholdRequest cont = moved;
+  cont.first_phase = 0;
+  EXPECT_FALSE(plan_at(12.3, cont));
+  EXPECT_TRUE(plan_at(12.4, moved));
+}
+
+// The retry spends what the first search left of the expansion budget: one bound for both.
+TEST(FootholdSearch, AcyclicRetryStaysWithinTheExpansionBudget) {
+  OneFreeTile f;
+  f.p.acyclic_when_stuck = true;
+  f.p.max_expansions = 1;  // the cyclic search expands the start and spends it all
+  FootholdSearch s(f.p);
+  msg::FootholdPlan plan;
+  s.plan(f.regions, f.req, plan);
+  EXPECT_TRUE(s.stats().acyclic_retry);
+  EXPECT_EQ(plan.count, 1u);
+  EXPECT_EQ(s.stats().expansions, 1u);
+  EXPECT_EQ(s.stats().outcome, FootholdOutcome::kExpansionBudget);
+}
+
 TEST(FootholdSearch, SwitchingGaitAndAcyclicAtRunTime) {
   Flat f;
   FootholdSearch s(f.p);
@@ -1096,6 +1221,8 @@ TEST(FootholdSearch, NoHeapAllocationPerPlan) {
   msg::TorsoPath torso;
   torso.valid = true;
   torso.local_goal = f.req.local_goal;
+  const auto stuck = std::make_unique<OneFreeTile>();
+  ASSERT_TRUE(f.p.acyclic_when_stuck);
 
   testing::AllocationCounter c;
   s.plan(f.sc->regions, f.req, *plan);             // reached
@@ -1103,6 +1230,10 @@ TEST(FootholdSearch, NoHeapAllocationPerPlan) {
   f.req.local_goal = scenes::pose_xy_yaw(3.0, 0.0, 0.3, 0.0);
   s.plan(f.sc->regions, f.req, *plan);             // partial (budget)
   s.step(f.sc->regions, state, torso);
+  s.plan(stuck->regions, stuck->req, *plan);        // the wait for the acyclic retry starts
+  stuck->regions.t_sample += static_cast<TimeNs>(f.p.stuck_time * 1e9);
+  s.plan(stuck->regions, stuck->req, *plan);        // the acyclic retry
+  EXPECT_TRUE(s.stats().acyclic_retry);
   EXPECT_EQ(c.count(), 0u);
 }
 

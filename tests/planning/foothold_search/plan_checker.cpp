@@ -315,8 +315,9 @@ Report check_sequence(const msg::PlanarRegions& r, const FootholdSearchParams& p
   return rep;
 }
 
-Report check_plan(const msg::PlanarRegions& r, const FootholdSearchParams& p, const FootholdRequest& req,
-                  const msg::FootholdPlan& plan) {
+namespace {
+Report check_plan_in_mode(const msg::PlanarRegions& r, const FootholdSearchParams& p, const FootholdRequest& req,
+                          const msg::FootholdPlan& plan) {
   Report rep;
   std::ostringstream err;
   if (plan.count == 0 || plan.count > msg::kMaxStances) {
@@ -390,6 +391,20 @@ Report check_plan(const msg::PlanarRegions& r, const FootholdSearchParams& p, co
     for (double d : dist) {
       if (d <= p.goal_tolerance - kTol) rep.error = "plan not marked reached but a stance is within the goal tolerance";
     }
+  }
+  return rep;
+}
+}  // namespace
+
+Report check_plan(const msg::PlanarRegions& r, const FootholdSearchParams& p, const FootholdRequest& req,
+                  const msg::FootholdPlan& plan) {
+  Report rep = check_plan_in_mode(r, p, req, plan);
+  if (!rep.error.empty() && !p.acyclic && p.acyclic_when_stuck) {
+    // The search's acyclic retry: then the plan must hold as an acyclic one.
+    FootholdSearchParams q = p;
+    q.acyclic = true;
+    Report retry = check_plan_in_mode(r, q, req, plan);
+    if (retry.error.empty()) return retry;
   }
   return rep;
 }
