@@ -636,14 +636,17 @@ struct FootholdSearch::Impl {
 
   using Clock = std::chrono::steady_clock;
 
+  void set_acyclic(bool acyclic) {
+    p.acyclic = acyclic;
+    cycle = swing_cycle(p.gait, acyclic);
+  }
+
   void plan(const msg::PlanarRegions& regions, const FootholdRequest& req, msg::FootholdPlan& plan) {
     const auto t0 = Clock::now();
     stats = FootholdSearchStats{};
     plan.t_sample = regions.t_sample;
-    plan.count = 0;
+    plan.count = 0;  // search() resets the rest; these stand where the input is unusable
     plan.status = msg::PlanStatus::kNoPlan;
-    capacity_hit = false;
-    n_nodes = 0;
 
     // Regions -> points and the grid.
     n_regions = std::min<std::uint32_t>(regions.count, msg::kMaxRegions);
@@ -719,11 +722,9 @@ struct FootholdSearch::Impl {
     if (stuck_long_enough(req, plan, regions.t_sample)) {
       // No swing set of the gait's has led on from this start: any diagonal pair or single foot,
       // within what is left of the expansion and time budgets (one bound for both searches).
-      p.acyclic = true;
-      cycle = swing_cycle(p.gait, true);
+      set_acyclic(true);
       search(regions, req, plan, t0);
-      p.acyclic = false;
-      cycle = swing_cycle(p.gait, false);
+      set_acyclic(false);
       stats.acyclic_retry = true;
     }
   }
@@ -962,10 +963,7 @@ void FootholdSearch::set_gait(Gait gait) {
   impl_->cycle = swing_cycle(impl_->p.gait, impl_->p.acyclic);
 }
 void FootholdSearch::set_feasibility(const StanceFeasibility* f) { impl_->feasibility = f; }
-void FootholdSearch::set_acyclic(bool acyclic) {
-  impl_->p.acyclic = acyclic;
-  impl_->cycle = swing_cycle(impl_->p.gait, impl_->p.acyclic);
-}
+void FootholdSearch::set_acyclic(bool acyclic) { impl_->set_acyclic(acyclic); }
 
 const FootholdSearchStats& FootholdSearch::stats() const { return impl_->stats; }
 const FootholdSearchParams& FootholdSearch::params() const { return impl_->p; }
